@@ -1,0 +1,46 @@
+// granshock check: regression check of a profile file against a reference. Exit 0 pass, 1 fail,
+// 2 when the files cannot be compared.
+#include <fmt/format.h>
+
+#include "cli/commands.hpp"
+#include "shock/profile_io.hpp"
+#include "validation/regression_check.hpp"
+
+namespace granshock::cli {
+
+Runner add_check_command(CLI::App& app) {
+    auto* cmd = app.add_subcommand("check", "Regression check: RESULT.h5 against REFERENCE.h5, within k combined "
+                                            "standard errors (statistical) or a tolerance (deterministic)");
+    auto result = std::make_shared<std::string>();
+    auto reference = std::make_shared<std::string>();
+    auto opt = std::make_shared<validation::CheckOptions>();
+    cmd->add_option("result", *result, "Profile file to check")->required();
+    cmd->add_option("reference", *reference, "Reference profile file")->required();
+    cmd->add_option("-k", opt->k, "Allowed deviation in combined standard errors (statistical inputs)")
+        ->capture_default_str()->check(CLI::PositiveNumber);
+    cmd->add_option("--rtol", opt->rtol, "Relative tolerance (deterministic inputs)")->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--atol", opt->atol, "Absolute tolerance")->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--worst", opt->worst, "How many of the worst values to print")->capture_default_str()->check(CLI::NonNegativeNumber);
+    return [result, reference, opt]() -> int {
+        const Profile a = read_profile(*result);
+        const Profile b = read_profile(*reference);
+        const auto rep = validation::check_profiles(a, b, *opt);
+        fmt::print("{} check of {} against {}: {} values, {} outside the tolerance ({})\n",
+                   rep.statistical ? "statistical" : "deterministic", *result, *reference, rep.compared, rep.failed,
+                   rep.statistical ? fmt::format("k = {} combined standard errors", opt->k)
+                                   : fmt::format("rtol = {}, atol = {}", opt->rtol, opt->atol));
+        if (!rep.worst.empty()) fmt::print("worst values (score = deviation / allowed; > 1 fails):\n");
+        for (const auto& f : rep.worst) {
+            if (f.dataset == "plate_pressure" || f.dataset == "z_cm")
+                fmt::print("  {:<15} phase {:.4f}          result {:<12.6g} reference {:<12.6g} score {:.3g}\n", f.dataset,
+                           f.phase, f.result, f.reference, f.score);
+            else
+                fmt::print("  {:<15} phase {:.4f} z {:7.3f} result {:<12.6g} reference {:<12.6g} score {:.3g}\n", f.dataset,
+                           f.phase, f.z, f.result, f.reference, f.score);
+        }
+        fmt::print("{}\n", rep.passed() ? "PASS" : "FAIL");
+        return rep.passed() ? 0 : 1;
+    };
+}
+
+} // namespace granshock::cli

@@ -1,0 +1,37 @@
+#pragma once
+// The granshock subcommands. Each registers itself on the CLI11 app and returns the function that runs
+// it after parsing; errors travel as exceptions (InputError: exit 2, anything else: exit 1).
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace granshock::cli {
+
+using Runner = std::function<int()>;
+
+// Options every scene-reading command shares: the scene, --set overrides, output, --force, --quiet.
+struct SceneArgs {
+    std::string scene = "shock-frictionless";
+    std::vector<std::string> sets;
+    std::vector<std::pair<std::string, std::string>> overrides() const;
+};
+void add_scene_options(CLI::App* cmd, SceneArgs& a, bool scene_required);
+
+struct CommonOutput {
+    std::string output;
+    bool force = false;
+    bool quiet = false;
+};
+
+Runner add_scene_command(CLI::App& app);
+Runner add_md_command(CLI::App& app);
+Runner add_continuum_command(CLI::App& app);
+Runner add_run_command(CLI::App& app);
+Runner add_compare_command(CLI::App& app);
+Runner add_check_command(CLI::App& app);
+Runner add_bench_command(CLI::App& app);
+
+} // namespace granshock::cli

@@ -1,0 +1,65 @@
+#pragma once
+// Constitutive closures of the 1D Jenkins-Richman equations (physics.md sections 3 and 4), reduced
+// units sigma = m = g = 1. A closure is chosen by name from the scene ([continuum] closure,
+// restitution, friction); the finite-volume core calls only through this interface and never names
+// a model. Implementations live in closures.cpp (transport sets) and friction.cpp (friction models).
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace granshock {
+struct Scene;
+
+namespace continuum {
+
+constexpr double nu_max = 0.65; // random close packing, where g0 diverges
+
+// Radial distribution at contact g0(nu) = [1 - (nu/nu_max)^(4 nu_max/3)]^-1 and its derivative.
+double g0(double nu);
+double dg0_dnu(double nu);
+inline double volume_fraction(double n) { return 0.5235987755982988 * n; } // pi/6 n
+
+// Everything the flux and source terms need at one point. Derivatives are with respect to n and T
+// at fixed other argument; they feed analytic Jacobians and wave-speed estimates.
+struct Coefficients {
+    double p = 0, dp_dn = 0, dp_dT = 0; // pressure
+    double eta = 0;                     // shear viscosity
+    double lambda = 0;                  // bulk viscosity
+    double kappa = 0;                   // thermal conductivity
+    double gamma = 0;                   // collisional cooling rate per volume
+    double dgamma_dn = 0, dgamma_dT = 0;
+    double eta_b() const { return lambda + 4.0 / 3.0 * eta; } // longitudinal viscosity
+};
+
+// Collisional exchange of the two-temperature model: rates of change of the translational and
+// rotational energy densities, (3/2) n dT/dt|coll and (3/2) n dTheta/dt|coll.
+struct Exchange {
+    double dET = 0;     // (3/2) n dT/dt from collisions (includes inelastic loss)
+    double dETheta = 0; // (3/2) n dTheta/dt from collisions
+};
+
+class Closure {
+public:
+    virtual ~Closure() = default;
+    virtual std::string name() const = 0;
+    // Transport and cooling at number density n > 0 and temperature T > 0.
+    virtual Coefficients eval(double n, double T) const = 0;
+    // Adiabatic sound speed squared of the equation of state (physics.md section 3).
+    virtual double sound_speed2(double n, double T) const = 0;
+    // Only the two-temperature friction model carries Theta; others return false.
+    virtual bool has_rotation() const { return false; }
+    virtual Exchange exchange(double n, double T, double Theta) const { (void)n; (void)T; (void)Theta; return {}; }
+    // Energy absorbed per area and time by an inelastic plate (physics.md section 3), for the wall cell.
+    virtual double wall_absorption(double n_w, double T_w) const = 0;
+};
+
+// Build the closure the scene asks for (throws std::invalid_argument on an unknown name).
+std::unique_ptr<Closure> make_closure(const Scene& scene);
+
+// Names registered for each scene key, for validation and --help.
+std::vector<std::string> closure_set_names();   // "bougie", "enskog"
+std::vector<std::string> restitution_names();   // "temperature", "constant", "maxwell"
+std::vector<std::string> friction_model_names(); // "none", "effective-restitution", "two-temperature"
+
+} // namespace continuum
+} // namespace granshock

@@ -1,0 +1,266 @@
+// HDF5 serialisation of Profile. The C API is wrapped in a tiny RAII handle so that every early exit
+// (an exception on a failed call) closes what was opened; HDF5's own error printing is silenced and each
+// failure becomes one exception naming the file and the object.
+#include "shock/profile_io.hpp"
+
+#include <filesystem>
+#include <functional>
+#include <vector>
+
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include "shock/errors.hpp"
+#include "shock/output_file.hpp"
+
+namespace granshock {
+
+namespace {
+
+class Handle {
+public:
+    Handle() = default;
+    Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+    Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+    Handle& operator=(Handle&& o) noexcept { std::swap(id_, o.id_); std::swap(close_, o.close_); return *this; }
+    Handle(const Handle&) = delete;
+    ~Handle() { if (id_ >= 0 && close_) close_(id_); }
+    hid_t get() const { return id_; }
+    bool valid() const { return id_ >= 0; }
+private:
+    hid_t id_ = -1;
+    herr_t (*close_)(hid_t) = nullptr;
+};
+
+void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+void check(herr_t status, const std::string& what) {
+    if (status < 0) throw std::runtime_error("HDF5: " + what + " failed");
+}
+Handle checked(hid_t id, herr_t (*close)(hid_t), const std::string& what) {
+    if (id < 0) throw std::runtime_error("HDF5: " + what + " failed");
+    return Handle(id, close);
+}
+
+// ---- writing ------------------------------------------------------------------------------------
+
+void put_string_attr(hid_t obj, const std::string& name, const std::string& value) {
+    Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+    check(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), "string size");
+    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string charset");
+    check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "string padding");
+    Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+    Handle attr = checked(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                          "attribute " + name);
+    const char* data = value.empty() ? "" : value.data();
+    check(H5Awrite(attr.get(), type.get(), data), "write attribute " + name);
+}
+
+void put_double_attr(hid_t obj, const std::string& name, double value) {
+    Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+    Handle attr = checked(H5Acreate2(obj, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                          H5Aclose, "attribute " + name);
+    check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), "write attribute " + name);
+}
+
+Handle put_dataset(hid_t file, const std::string& name, const std::vector<double>& data, const std::vector<hsize_t>& dims,
+                   const std::string& units, const std::string& long_name) {
+    Handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose, "space " + name);
+    Handle ds = checked(H5Dcreate2(file, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                        H5Dclose, "dataset " + name);
+    if (!data.empty()) check(H5Dwrite(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + name);
+    put_string_attr(ds.get(), "units", units);
+    put_string_attr(ds.get(), "long_name", long_name);
+    return ds;
+}
+
+struct Meta { const char* units; const char* long_name; };
+
+void write_file(const Profile& p, const std::string& path) {
+    const std::size_t P = p.P(), Z = p.Z();
+    auto field_ok = [&](const Field2& f, const char* name) {
+        if (!f.empty() && (f.P != P || f.Z != Z || f.v.size() != P * Z))
+            throw std::runtime_error(fmt::format("profile field {} has shape {}x{}, expected {}x{}", name, f.P, f.Z, P, Z));
+    };
+    Handle file = checked(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "create " + path);
+    put_string_attr(file.get(), "engine", p.engine);
+    put_string_attr(file.get(), "scene", p.scene);
+    put_string_attr(file.get(), "scene_source", p.scene_source);
+    put_string_attr(file.get(), "granshock_version", p.granshock_version);
+
+    Handle phase = put_dataset(file.get(), "phase", p.phase, {P}, "1", "phase ft of the drive (0: plate lowest)");
+    Handle z = put_dataset(file.get(), "z", p.z, {Z}, "sigma", "height of grain centres above the plate's lowest position (bin centre)");
+    check(H5DSset_scale(phase.get(), "phase"), "scale phase");
+    check(H5DSset_scale(z.get(), "z"), "scale z");
+
+    struct F { const Field2* f; const char* name; Meta m; };
+    const F fields[] = {
+        {&p.nu, "nu", {"1", "volume fraction"}},
+        {&p.nu_err, "nu_err", {"1", "standard error of the volume fraction"}},
+        {&p.T, "T", {"g sigma", "granular temperature"}},
+        {&p.T_err, "T_err", {"g sigma", "standard error of the granular temperature"}},
+        {&p.w, "w", {"sqrt(g sigma)", "mean vertical velocity"}},
+        {&p.w_err, "w_err", {"sqrt(g sigma)", "standard error of the mean vertical velocity"}},
+        {&p.Theta, "Theta", {"g sigma", "rotational temperature"}},
+        {&p.Theta_err, "Theta_err", {"g sigma", "standard error of the rotational temperature"}},
+    };
+    for (const auto& f : fields) {
+        if (f.f->empty()) continue;
+        field_ok(*f.f, f.name);
+        Handle ds = put_dataset(file.get(), f.name, f.f->v, {P, Z}, f.m.units, f.m.long_name);
+        check(H5DSattach_scale(ds.get(), phase.get(), 0), std::string("attach phase to ") + f.name);
+        check(H5DSattach_scale(ds.get(), z.get(), 1), std::string("attach z to ") + f.name);
+    }
+
+    const std::size_t F = p.phase_fine.size();
+    Handle fine = put_dataset(file.get(), "phase_fine", p.phase_fine, {F}, "1", "phase ft (fine grid, bin centres)");
+    check(H5DSset_scale(fine.get(), "phase_fine"), "scale phase_fine");
+    struct S { const std::vector<double>* v; const char* name; std::size_t n; hid_t scale; Meta m; };
+    const S series[] = {
+        {&p.plate_pressure, "plate_pressure", F, fine.get(), {"m g / sigma^2", "force per area on the plate"}},
+        {&p.plate_pressure_err, "plate_pressure_err", F, fine.get(), {"m g / sigma^2", "standard error of the plate pressure"}},
+        {&p.z_cm, "z_cm", P, phase.get(), {"sigma", "centre-of-mass height of the layer"}},
+        {&p.z_cm_err, "z_cm_err", P, phase.get(), {"sigma", "standard error of the centre-of-mass height"}},
+        {&p.kinetic_energy, "kinetic_energy", P, phase.get(), {"m g / sigma", "translational kinetic energy per area"}},
+        {&p.rotational_energy, "rotational_energy", P, phase.get(), {"m g / sigma", "rotational kinetic energy per area"}},
+    };
+    for (const auto& s : series) {
+        if (s.v->empty()) continue;
+        if (s.v->size() != s.n)
+            throw std::runtime_error(fmt::format("profile series {} has {} values, expected {}", s.name, s.v->size(), s.n));
+        Handle ds = put_dataset(file.get(), s.name, *s.v, {s.n}, s.m.units, s.m.long_name);
+        check(H5DSattach_scale(ds.get(), s.scale, 0), std::string("attach scale to ") + s.name);
+    }
+
+    Handle stats = checked(H5Gcreate2(file.get(), "stats", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group stats");
+    for (const auto& [k, v] : p.stats) put_double_attr(stats.get(), k, v);
+    for (const auto& [k, v] : p.stats_text) put_string_attr(stats.get(), k, v);
+    check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "flush");
+}
+
+// ---- reading ------------------------------------------------------------------------------------
+
+std::string get_string_attr(hid_t obj, const char* name, const std::string& where) {
+    if (H5Aexists(obj, name) <= 0) throw InputError(fmt::format("{}: not a granshock profile file (no attribute '{}')", where, name));
+    Handle attr = checked(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose, std::string("open attribute ") + name);
+    Handle type = checked(H5Aget_type(attr.get()), H5Tclose, "attribute type");
+    if (H5Tget_class(type.get()) != H5T_STRING)
+        throw InputError(fmt::format("{}: attribute '{}' is not a string", where, name));
+    if (H5Tis_variable_str(type.get()) > 0) {
+        Handle mem = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+        check(H5Tset_size(mem.get(), H5T_VARIABLE), "vlen size");
+        char* buf = nullptr;
+        check(H5Aread(attr.get(), mem.get(), &buf), std::string("read attribute ") + name);
+        std::string out = buf ? buf : "";
+        H5free_memory(buf);
+        return out;
+    }
+    const std::size_t n = H5Tget_size(type.get());
+    std::string out(n, '\0');
+    Handle mem = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+    check(H5Tset_size(mem.get(), n), "string size");
+    check(H5Tset_strpad(mem.get(), H5T_STR_NULLPAD), "string padding");
+    check(H5Aread(attr.get(), mem.get(), out.data()), std::string("read attribute ") + name);
+    while (!out.empty() && out.back() == '\0') out.pop_back();
+    return out;
+}
+
+// Reads a dataset of doubles if present; checks its rank and dims against `expect` (0 = any).
+bool get_dataset(hid_t file, const char* name, std::vector<double>& out, std::vector<hsize_t>& dims, const std::string& where) {
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return false;
+    Handle ds = checked(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose, std::string("open ") + name);
+    Handle space = checked(H5Dget_space(ds.get()), H5Sclose, "space");
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (rank < 1 || rank > 2) throw InputError(fmt::format("{}: dataset /{} has rank {}, expected 1 or 2", where, name, rank));
+    dims.assign(static_cast<std::size_t>(rank), 0);
+    H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    hsize_t n = 1;
+    for (auto d : dims) n *= d;
+    if (n > (hsize_t(1) << 31)) throw InputError(fmt::format("{}: dataset /{} is implausibly large", where, name));
+    Handle type = checked(H5Dget_type(ds.get()), H5Tclose, "type");
+    if (H5Tget_class(type.get()) != H5T_FLOAT) throw InputError(fmt::format("{}: dataset /{} is not floating point", where, name));
+    out.assign(n, 0.0);
+    if (n) check(H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), std::string("read ") + name);
+    return true;
+}
+
+herr_t collect_attr(hid_t loc, const char* name, const H5A_info_t*, void* op) {
+    (*static_cast<std::vector<std::string>*>(op)).emplace_back(name);
+    return 0;
+}
+
+} // namespace
+
+void write_profile(const Profile& p, const std::string& path, bool force) {
+    silence_hdf5();
+    AtomicOutput out(path, force);
+    write_file(p, out.temp_path()); // the file is closed when write_file returns (RAII), then renamed
+    out.commit();
+}
+
+Profile read_profile(const std::string& path) {
+    silence_hdf5();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(fmt::format("{}: no such file", path));
+    if (H5Fis_hdf5(path.c_str()) <= 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    if (!file.valid()) throw InputError(fmt::format("{}: cannot open the HDF5 file", path));
+
+    Profile p;
+    p.engine = get_string_attr(file.get(), "engine", path);
+    if (p.engine != "md" && p.engine != "continuum")
+        throw InputError(fmt::format("{}: engine = \"{}\", expected \"md\" or \"continuum\"", path, p.engine));
+    p.scene = get_string_attr(file.get(), "scene", path);
+    p.scene_source = H5Aexists(file.get(), "scene_source") > 0 ? get_string_attr(file.get(), "scene_source", path) : "";
+    p.granshock_version = get_string_attr(file.get(), "granshock_version", path);
+
+    std::vector<hsize_t> dims;
+    if (!get_dataset(file.get(), "phase", p.phase, dims, path)) throw InputError(fmt::format("{}: no /phase dataset", path));
+    if (!get_dataset(file.get(), "z", p.z, dims, path)) throw InputError(fmt::format("{}: no /z dataset", path));
+    const std::size_t P = p.phase.size(), Z = p.z.size();
+    auto field = [&](const char* name, Field2& f) {
+        std::vector<double> v;
+        if (!get_dataset(file.get(), name, v, dims, path)) return;
+        if (dims.size() != 2 || dims[0] != P || dims[1] != Z)
+            throw InputError(fmt::format("{}: dataset /{} is not [phase={}, z={}]", path, name, P, Z));
+        f = Field2(P, Z);
+        f.v = std::move(v);
+    };
+    field("nu", p.nu); field("nu_err", p.nu_err);
+    field("T", p.T); field("T_err", p.T_err);
+    field("w", p.w); field("w_err", p.w_err);
+    field("Theta", p.Theta); field("Theta_err", p.Theta_err);
+    if (p.nu.empty() || p.T.empty() || p.w.empty()) throw InputError(fmt::format("{}: missing /nu, /T or /w", path));
+    get_dataset(file.get(), "phase_fine", p.phase_fine, dims, path);
+    auto series = [&](const char* name, std::vector<double>& v, std::size_t n) {
+        if (get_dataset(file.get(), name, v, dims, path) && (dims.size() != 1 || v.size() != n))
+            throw InputError(fmt::format("{}: dataset /{} has {} values, expected {}", path, name, v.size(), n));
+    };
+    series("plate_pressure", p.plate_pressure, p.phase_fine.size());
+    series("plate_pressure_err", p.plate_pressure_err, p.phase_fine.size());
+    series("z_cm", p.z_cm, P);
+    series("z_cm_err", p.z_cm_err, P);
+    series("kinetic_energy", p.kinetic_energy, P);
+    series("rotational_energy", p.rotational_energy, P);
+
+    if (H5Lexists(file.get(), "stats", H5P_DEFAULT) > 0) {
+        Handle g = checked(H5Gopen2(file.get(), "stats", H5P_DEFAULT), H5Gclose, "open /stats");
+        std::vector<std::string> names;
+        H5Aiterate2(g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &names);
+        for (const auto& n : names) {
+            Handle attr = checked(H5Aopen(g.get(), n.c_str(), H5P_DEFAULT), H5Aclose, "open stats attribute");
+            Handle type = checked(H5Aget_type(attr.get()), H5Tclose, "type");
+            if (H5Tget_class(type.get()) == H5T_STRING) {
+                p.stats_text[n] = get_string_attr(g.get(), n.c_str(), path);
+            } else {
+                double v = 0;
+                check(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v), "read stats attribute " + n);
+                p.stats[n] = v;
+            }
+        }
+    }
+    return p;
+}
+
+} // namespace granshock

@@ -1,0 +1,511 @@
+// Scene parsing and validation. The schema below is the contract of the scene file: every key, its
+// type, its default and what is allowed. Unknown keys are errors (a typo must never pass silently),
+// and every problem is reported as one line naming the key, the value and what is allowed.
+#include "shock/scene.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <variant>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+namespace granshock {
+
+const std::vector<std::pair<std::string, std::string>>& embedded_scenes(); // generated
+
+double Drive::omega() const { return 2.0 * std::numbers::pi * frequency; }
+double Drive::period() const { return 1.0 / frequency; }
+double Drive::plate_z(double t) const { return amplitude * (1.0 - std::cos(omega() * t)); }
+double Drive::plate_v(double t) const { return amplitude * omega() * std::sin(omega() * t); }
+double Drive::plate_a(double t) const { return gamma * std::cos(omega() * t); }
+
+int Sampling::bins() const { return static_cast<int>(std::ceil(z_max / bin_width - 1e-9)); }
+
+const char* to_string(Sidewalls s) {
+    switch (s) {
+    case Sidewalls::none: return "none";
+    case Sidewalls::x: return "x";
+    case Sidewalls::xy: return "xy";
+    }
+    return "none";
+}
+
+namespace {
+
+// ---- the schema ---------------------------------------------------------------------------------
+
+enum class Kind { integer, number, string, boolean };
+
+struct KeySpec {
+    std::string key;     // dotted, e.g. "drive.gamma"
+    Kind kind;
+    bool required;       // required keys have no default
+    std::string allowed; // human-readable statement of what is allowed, for error lines
+    // Validates a present value; returns false if out of range. Absent optional keys get defaults later.
+    std::function<bool(const toml::node&)> ok = nullptr;
+};
+
+bool finite_num(const toml::node& n, double& v) {
+    if (auto i = n.as_integer()) { v = static_cast<double>(i->get()); return true; }
+    if (auto f = n.as_floating_point()) { v = f->get(); return std::isfinite(v); }
+    return false;
+}
+auto num_in(double lo, double hi) {
+    return [=](const toml::node& n) { double v; return finite_num(n, v) && v >= lo && v <= hi; };
+}
+auto num_gt(double lo) {
+    return [=](const toml::node& n) { double v; return finite_num(n, v) && v > lo; };
+}
+auto int_in(std::int64_t lo, std::int64_t hi) {
+    return [=](const toml::node& n) { auto i = n.as_integer(); return i && i->get() >= lo && i->get() <= hi; };
+}
+auto one_of(std::vector<std::string> names) {
+    return [names = std::move(names)](const toml::node& n) {
+        auto s = n.as_string();
+        return s && std::find(names.begin(), names.end(), s->get()) != names.end();
+    };
+}
+std::string list(const std::vector<std::string>& v) {
+    std::string out;
+    for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", \"" : "\"") + v[i] + "\"";
+    return out;
+}
+
+const std::vector<std::string> kSidewalls{"none", "x", "xy"};
+const std::vector<std::string> kClosures{"bougie", "enskog"};
+const std::vector<std::string> kRestitution{"temperature", "constant", "maxwell"};
+const std::vector<std::string> kFriction{"none", "effective-restitution", "two-temperature"};
+const std::vector<std::string> kPlateBc{"adiabatic", "inelastic"};
+const std::vector<std::string> kIntegrators{"sundials", "petsc", "explicit"};
+const std::vector<std::string> kLimiters{"minmod", "mc", "vanleer"};
+
+const std::vector<KeySpec>& schema() {
+    static const std::vector<KeySpec> s = [] {
+        std::vector<KeySpec> v;
+        auto add = [&](std::string k, Kind kind, bool req, std::string allowed,
+                       std::function<bool(const toml::node&)> ok = nullptr) {
+            v.push_back({std::move(k), kind, req, std::move(allowed), std::move(ok)});
+        };
+        add("name", Kind::string, true, "a non-empty string",
+            [](const toml::node& n) { return n.as_string() && !n.as_string()->get().empty(); });
+        add("grains.count", Kind::integer, true, "an integer from 1 to 10000000", int_in(1, 10'000'000));
+        add("box.lx", Kind::number, true, "a number >= 1 (at least one grain diameter)", num_in(1.0, 1e6));
+        add("box.ly", Kind::number, true, "a number >= 1 (at least one grain diameter)", num_in(1.0, 1e6));
+        add("box.sidewalls", Kind::string, false, "one of " + list(kSidewalls), one_of(kSidewalls));
+        add("drive.gamma", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("drive.fstar", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("drive.amplitude", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("drive.frequency", Kind::number, false, "a number > 0", num_gt(0.0));
+        for (std::string c : {"grain_grain", "grain_wall"}) {
+            add(c + ".e0", Kind::number, true, "a number in [0, 1]", num_in(0.0, 1.0));
+            add(c + ".mu", Kind::number, true, "a number >= 0", num_in(0.0, 1e300));
+            add(c + ".beta0", Kind::number, true, "a number in [-1, 1]", num_in(-1.0, 1.0));
+        }
+        add("sampling.phases", Kind::integer, true, "an integer from 1 to 10000", int_in(1, 10'000));
+        add("sampling.bin_width", Kind::number, true, "a number > 0", num_gt(0.0));
+        add("sampling.transient_cycles", Kind::integer, true, "an integer from 0 to 100000000", int_in(0, 100'000'000));
+        add("sampling.cycles", Kind::integer, true, "an integer from 1 to 100000000", int_in(1, 100'000'000));
+        add("sampling.fine_phases", Kind::integer, false, "an integer from 1 to 1000000", int_in(1, 1'000'000));
+        add("sampling.z_max", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("md.seed", Kind::integer, true, "an integer >= 0", int_in(0, INT64_MAX));
+        add("md.blocks", Kind::integer, false, "an integer from 1 to sampling.cycles (1: no error bars)", int_in(1, 100'000'000));
+        add("md.tc", Kind::number, false, "a number >= 0 (0 turns the TC rule off)", num_in(0.0, 1e300));
+        add("md.shell", Kind::number, false, "a number in (0, 10]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 10; });
+        add("md.check", Kind::boolean, false, "true or false");
+        add("md.max_overlap", Kind::number, false, "a number in (0, 0.5]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 0.5; });
+        add("continuum.closure", Kind::string, false, "one of " + list(kClosures), one_of(kClosures));
+        add("continuum.restitution", Kind::string, false, "one of " + list(kRestitution), one_of(kRestitution));
+        add("continuum.friction", Kind::string, false, "one of " + list(kFriction), one_of(kFriction));
+        add("continuum.plate_bc", Kind::string, false, "one of " + list(kPlateBc), one_of(kPlateBc));
+        add("continuum.integrator", Kind::string, false, "one of " + list(kIntegrators), one_of(kIntegrators));
+        add("continuum.limiter", Kind::string, false, "one of " + list(kLimiters), one_of(kLimiters));
+        add("continuum.cells", Kind::integer, false, "an integer from 10 to 1000000", int_in(10, 1'000'000));
+        add("continuum.lid_height", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("continuum.rtol", Kind::number, false, "a number in (0, 0.1]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
+        add("continuum.atol", Kind::number, false, "a number in (0, 0.1]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
+        add("continuum.density_floor", Kind::number, false, "a number in (0, 0.01]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 0.01; });
+        add("continuum.cfl", Kind::number, false, "a number in (0, 1]", [](const toml::node& n) {
+            double x; return finite_num(n, x) && x > 0 && x <= 1; });
+        return v;
+    }();
+    return s;
+}
+
+const KeySpec* find_spec(const std::string& key) {
+    for (const auto& k : schema())
+        if (k.key == key) return &k;
+    return nullptr;
+}
+
+// Levenshtein distance, for "did you mean" on unknown keys.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        cur[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j)
+            cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        std::swap(prev, cur);
+    }
+    return prev[b.size()];
+}
+
+std::string suggestion(const std::string& key) {
+    const KeySpec* best = nullptr;
+    std::size_t bd = 4;
+    for (const auto& k : schema()) {
+        std::size_t d = edit_distance(key, k.key);
+        if (d < bd) { bd = d; best = &k; }
+    }
+    return best ? fmt::format(" (did you mean '{}'?)", best->key) : std::string();
+}
+
+// A short, safe rendering of a value for error lines (never the whole of a huge string).
+std::string show(const toml::node& n) {
+    std::ostringstream os;
+    if (auto s = n.as_string()) {
+        std::string v = s->get();
+        if (v.size() > 40) v = v.substr(0, 40) + "...";
+        std::string esc;
+        for (unsigned char c : v) esc += (c < 0x20 || c == 0x7f) ? '?' : static_cast<char>(c);
+        return "\"" + esc + "\"";
+    }
+    if (n.is_table()) return "a table";
+    if (n.is_array()) return "an array";
+    n.visit([&](auto&& v) {
+        if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>) os << v;
+        else os << "a date/time value";
+    });
+    std::string out = os.str();
+    return out.size() > 40 ? out.substr(0, 40) + "..." : out;
+}
+
+const char* kind_name(Kind k) {
+    switch (k) {
+    case Kind::integer: return "an integer";
+    case Kind::number: return "a number";
+    case Kind::string: return "a string";
+    case Kind::boolean: return "true or false";
+    }
+    return "";
+}
+
+bool kind_matches(Kind k, const toml::node& n) {
+    switch (k) {
+    case Kind::integer: return n.is_integer();
+    case Kind::number: return n.is_integer() || n.is_floating_point();
+    case Kind::string: return n.is_string();
+    case Kind::boolean: return n.is_boolean();
+    }
+    return false;
+}
+
+// Flatten a table into dotted keys; tables nested deeper than the schema allows are leaves.
+void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
+    for (auto&& [k, v] : t) {
+        std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        if (auto sub = v.as_table(); sub && prefix.empty() && !find_spec(key)) flatten(*sub, key, out);
+        else out.emplace_back(key, &v);
+    }
+}
+
+// Insert a --set value at a dotted path. The value is TOML syntax (2.5, true, "x"); a bare word that is
+// not valid TOML is taken as a string, so --set box.sidewalls=xy works without shell quoting.
+void apply_override(toml::table& root, const std::string& key, const std::string& value, std::vector<std::string>& errors) {
+    if (key.empty()) { errors.push_back("--set: empty key"); return; }
+    std::vector<std::string> parts;
+    std::string part;
+    std::istringstream is(key);
+    while (std::getline(is, part, '.')) parts.push_back(part);
+    if (key.back() == '.' || std::any_of(parts.begin(), parts.end(), [](auto& p) { return p.empty(); })) {
+        errors.push_back(fmt::format("--set {}: malformed key (expected section.key, e.g. drive.gamma)", key));
+        return;
+    }
+    toml::table* t = &root;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+        auto* node = t->get(parts[i]);
+        if (!node) node = &t->insert_or_assign(parts[i], toml::table{}).first->second;
+        t = node->as_table();
+        if (!t) { errors.push_back(fmt::format("--set {}: '{}' is not a table", key, parts[i])); return; }
+    }
+    toml::table parsed;
+    bool as_toml = false;
+    try {
+        parsed = toml::parse("v = " + value);
+        as_toml = parsed.size() == 1 && parsed.contains("v");
+    } catch (const toml::parse_error&) {
+        as_toml = false;
+    }
+    if (as_toml) t->insert_or_assign(parts.back(), *parsed.get("v"));
+    else t->insert_or_assign(parts.back(), value);
+}
+
+double get_num(const std::map<std::string, const toml::node*>& kv, const std::string& key, double dflt) {
+    auto it = kv.find(key);
+    if (it == kv.end()) return dflt;
+    double v = dflt;
+    finite_num(*it->second, v);
+    return v;
+}
+std::int64_t get_int(const std::map<std::string, const toml::node*>& kv, const std::string& key, std::int64_t dflt) {
+    auto it = kv.find(key);
+    if (it == kv.end() || !it->second->is_integer()) return dflt;
+    return it->second->as_integer()->get();
+}
+std::string get_str(const std::map<std::string, const toml::node*>& kv, const std::string& key, const std::string& dflt) {
+    auto it = kv.find(key);
+    if (it == kv.end() || !it->second->is_string()) return dflt;
+    return it->second->as_string()->get();
+}
+
+} // namespace
+
+std::pair<std::string, std::string> parse_override(const std::string& kv) {
+    auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw SceneError(fmt::format("--set '{}': expected key=value, e.g. --set drive.gamma=2.5", kv));
+    return {kv.substr(0, eq), kv.substr(eq + 1)};
+}
+
+Scene parse_scene(const std::string& text, const std::string& origin,
+                  const std::vector<std::pair<std::string, std::string>>& overrides) {
+    if (text.find('\0') != std::string::npos)
+        throw SceneError(fmt::format("{}: not a text file (contains a NUL byte)", origin));
+    toml::table root;
+    try {
+        root = toml::parse(text, origin);
+    } catch (const toml::parse_error& e) {
+        const auto& src = e.source();
+        throw SceneError(fmt::format("{}:{}:{}: not valid TOML: {}", origin, src.begin.line, src.begin.column,
+                                     e.description()));
+    }
+    std::vector<std::string> errors;
+    for (const auto& [k, v] : overrides) apply_override(root, k, v, errors);
+
+    std::vector<std::pair<std::string, const toml::node*>> flat;
+    flatten(root, "", flat);
+    // A bad value that came from --set is reported against the override, not the file.
+    auto where = [&](const std::string& key) {
+        for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
+            if (it->first == key) return fmt::format("--set {}={}", it->first, it->second);
+        return origin;
+    };
+    std::map<std::string, const toml::node*> kv;
+    for (const auto& [key, node] : flat) {
+        const KeySpec* spec = find_spec(key);
+        if (!spec) {
+            errors.push_back(fmt::format("{}: unknown key '{}'{}", where(key), key, suggestion(key)));
+            continue;
+        }
+        if (!kind_matches(spec->kind, *node)) {
+            errors.push_back(fmt::format("{}: {} = {}: must be {} ({})", where(key), key, show(*node), kind_name(spec->kind),
+                                         spec->allowed));
+            continue;
+        }
+        if (spec->ok && !spec->ok(*node)) {
+            errors.push_back(fmt::format("{}: {} = {}: must be {}", where(key), key, show(*node), spec->allowed));
+            continue;
+        }
+        kv[key] = node;
+    }
+    for (const auto& spec : schema()) {
+        bool present = std::any_of(flat.begin(), flat.end(), [&](auto& p) { return p.first == spec.key; });
+        if (spec.required && !present) errors.push_back(fmt::format("{}: missing required key '{}' ({})", origin, spec.key, spec.allowed));
+    }
+
+    // The drive: exactly one of the pairs (gamma, fstar) and (amplitude, frequency).
+    auto has = [&](const char* k) { return std::any_of(flat.begin(), flat.end(), [&](auto& p) { return p.first == k; }); };
+    bool g = has("drive.gamma"), f = has("drive.fstar"), a = has("drive.amplitude"), fr = has("drive.frequency");
+    if ((g || f) && (a || fr))
+        errors.push_back(fmt::format("{}: [drive] gives both (gamma, fstar) and (amplitude, frequency): give exactly one pair", origin));
+    else if (!g && !f && !a && !fr)
+        errors.push_back(fmt::format("{}: [drive] needs exactly one pair: (gamma, fstar) or (amplitude, frequency)", origin));
+    else if (g != f)
+        errors.push_back(fmt::format("{}: [drive] gives {} without {}: give both gamma and fstar", origin, g ? "gamma" : "fstar", g ? "fstar" : "gamma"));
+    else if (a != fr)
+        errors.push_back(fmt::format("{}: [drive] gives {} without {}: give both amplitude and frequency", origin,
+                                     a ? "amplitude" : "frequency", a ? "frequency" : "amplitude"));
+    if (!errors.empty()) {
+        std::string msg;
+        for (std::size_t i = 0; i < errors.size(); ++i) msg += (i ? "\n" : "") + errors[i];
+        throw SceneError(msg);
+    }
+
+    Scene s;
+    s.source = text;
+    s.overrides = overrides;
+    s.name = get_str(kv, "name", "");
+    s.grains = static_cast<int>(get_int(kv, "grains.count", 0));
+    s.lx = get_num(kv, "box.lx", 0);
+    s.ly = get_num(kv, "box.ly", 0);
+    std::string sw = get_str(kv, "box.sidewalls", "none");
+    s.sidewalls = sw == "x" ? Sidewalls::x : sw == "xy" ? Sidewalls::xy : Sidewalls::none;
+
+    const double H = s.depth();
+    // A shallow-layer tool: the settled layer must fit well below any reasonable lid, and the initial
+    // placement assumes a layer of at most a few hundred diameters.
+    if (H > 200.0)
+        errors.push_back(fmt::format("{}: box.lx x box.ly = {} x {} is too small for grains.count = {}: depth "
+                                     "H = N/(lx ly) = {:.4g} exceeds 200 diameters", origin, s.lx, s.ly, s.grains, H));
+
+    Drive& d = s.drive;
+    d.given_as_gamma_fstar = g;
+    if (g) {
+        d.gamma = get_num(kv, "drive.gamma", 0);
+        d.fstar = get_num(kv, "drive.fstar", 0);
+        d.frequency = d.fstar / std::sqrt(H);
+        const double w = 2.0 * std::numbers::pi * d.frequency;
+        d.amplitude = d.gamma / (w * w);
+    } else {
+        d.amplitude = get_num(kv, "drive.amplitude", 0);
+        d.frequency = get_num(kv, "drive.frequency", 0);
+        const double w = 2.0 * std::numbers::pi * d.frequency;
+        d.gamma = d.amplitude * w * w;
+        d.fstar = d.frequency * std::sqrt(H);
+    }
+    auto coll = [&](const std::string& c) {
+        CollisionParams p;
+        p.e0 = get_num(kv, c + ".e0", 0.9);
+        p.mu = get_num(kv, c + ".mu", 0.0);
+        p.beta0 = get_num(kv, c + ".beta0", -1.0);
+        return p;
+    };
+    s.grain_grain = coll("grain_grain");
+    s.grain_wall = coll("grain_wall");
+
+    Sampling& sm = s.sampling;
+    sm.phases = static_cast<int>(get_int(kv, "sampling.phases", 1));
+    sm.bin_width = get_num(kv, "sampling.bin_width", 0.5);
+    sm.transient_cycles = static_cast<int>(get_int(kv, "sampling.transient_cycles", 0));
+    sm.cycles = static_cast<int>(get_int(kv, "sampling.cycles", 1));
+    sm.fine_phases = static_cast<int>(get_int(kv, "sampling.fine_phases", 200));
+    sm.z_max = get_num(kv, "sampling.z_max", 2.0 * d.amplitude + 6.0 * H + 10.0);
+    if (sm.z_max / sm.bin_width > 1e6)
+        errors.push_back(fmt::format("{}: sampling.bin_width = {}: gives more than 10^6 bins below z_max = {}; use wider bins",
+                                     origin, sm.bin_width, sm.z_max));
+
+    MdSettings& md = s.md;
+    md.seed = static_cast<std::uint64_t>(get_int(kv, "md.seed", 1));
+    md.blocks = static_cast<int>(get_int(kv, "md.blocks", std::min(10, sm.cycles)));
+    if (md.blocks > sm.cycles)
+        errors.push_back(fmt::format("{}: md.blocks = {}: must be at most sampling.cycles = {} (each block holds whole cycles)",
+                                     origin, md.blocks, sm.cycles));
+    md.tc = get_num(kv, "md.tc", 0.0);
+    md.shell = get_num(kv, "md.shell", 0.4);
+    if (auto it = kv.find("md.check"); it != kv.end()) md.check = it->second->as_boolean()->get();
+    md.max_overlap = get_num(kv, "md.max_overlap", 1e-9);
+
+    ContinuumSettings& c = s.continuum;
+    c.closure = get_str(kv, "continuum.closure", "bougie");
+    c.restitution = get_str(kv, "continuum.restitution", "temperature");
+    c.friction = get_str(kv, "continuum.friction", s.grain_grain.frictionless() ? "none" : "effective-restitution");
+    c.plate_bc = get_str(kv, "continuum.plate_bc", "adiabatic");
+    c.integrator = get_str(kv, "continuum.integrator", "sundials");
+    c.limiter = get_str(kv, "continuum.limiter", "minmod");
+    c.cells = static_cast<int>(get_int(kv, "continuum.cells", 400));
+    c.lid_height = get_num(kv, "continuum.lid_height", std::max(60.0, sm.z_max));
+    c.rtol = get_num(kv, "continuum.rtol", 1e-5);
+    c.atol = get_num(kv, "continuum.atol", 1e-8);
+    c.density_floor = get_num(kv, "continuum.density_floor", 1e-6);
+    c.cfl = get_num(kv, "continuum.cfl", 0.4);
+    // The settled slab (volume fraction at most nu_max = 0.65) must fit under the lid with room to fly.
+    if (c.lid_height < 2.0 * H / 0.65)
+        errors.push_back(fmt::format("{}: continuum.lid_height = {}: must be at least 2 H / 0.65 = {:.4g} so the layer "
+                                     "fits below the lid with room to fly", origin, c.lid_height, 2.0 * H / 0.65));
+    if (!errors.empty()) {
+        std::string msg;
+        for (std::size_t i = 0; i < errors.size(); ++i) msg += (i ? "\n" : "") + errors[i];
+        throw SceneError(msg);
+    }
+    return s;
+}
+
+Scene load_scene(const std::string& path_or_name, const std::vector<std::pair<std::string, std::string>>& overrides) {
+    std::ifstream in(path_or_name, std::ios::binary);
+    if (in) {
+        std::ostringstream ss;
+        ss << in.rdbuf();
+        if (in.bad()) throw SceneError(fmt::format("{}: cannot read the scene file", path_or_name));
+        return parse_scene(ss.str(), path_or_name, overrides);
+    }
+    if (const std::string* text = embedded_scene_text(path_or_name))
+        return parse_scene(*text, "embedded:" + path_or_name, overrides);
+    std::string names;
+    for (const auto& n : embedded_scene_names()) names += (names.empty() ? "" : ", ") + n;
+    throw SceneError(fmt::format("{}: no such scene file, and no embedded scene of that name (embedded: {})",
+                                 path_or_name, names));
+}
+
+std::vector<std::string> embedded_scene_names() {
+    std::vector<std::string> out;
+    for (const auto& [name, text] : embedded_scenes()) out.push_back(name);
+    return out;
+}
+
+const std::string* embedded_scene_text(const std::string& name) {
+    for (const auto& [n, text] : embedded_scenes())
+        if (n == name) return &text;
+    return nullptr;
+}
+
+std::string effective_toml(const Scene& s) {
+    // Numbers in shortest round-trip form ({} in fmt), so parsing this text reproduces the scene exactly.
+    auto num = [](double v) {
+        std::string out = fmt::format("{}", v);
+        if (out.find_first_of(".eEn") == std::string::npos) out += ".0";
+        return out;
+    };
+    auto q = [](const std::string& v) {
+        std::string out = "\"";
+        for (unsigned char c : v) {
+            if (c == '"' || c == '\\') { out += '\\'; out += static_cast<char>(c); }
+            else if (c < 0x20 || c == 0x7f) out += fmt::format("\\u{:04x}", c);
+            else out += static_cast<char>(c);
+        }
+        return out + "\"";
+    };
+    const Drive& d = s.drive;
+    std::string t;
+    t += "# Effective scene: every default filled in (granshock " GRANSHOCK_VERSION ")\n";
+    t += fmt::format("name = {}\n\n[grains]\ncount = {}\n\n", q(s.name), s.grains);
+    t += fmt::format("[box]\nlx = {}\nly = {}\nsidewalls = \"{}\"\n# derived: depth H = N/(lx ly) = {}\n\n", num(s.lx),
+                     num(s.ly), to_string(s.sidewalls), num(s.depth()));
+    if (d.given_as_gamma_fstar)
+        t += fmt::format("[drive]\ngamma = {}\nfstar = {}\n# derived: amplitude = {}, frequency = {}, period = {}\n\n",
+                         num(d.gamma), num(d.fstar), num(d.amplitude), num(d.frequency), num(d.period()));
+    else
+        t += fmt::format("[drive]\namplitude = {}\nfrequency = {}\n# derived: gamma = {}, fstar = {}, period = {}\n\n",
+                         num(d.amplitude), num(d.frequency), num(d.gamma), num(d.fstar), num(d.period()));
+    for (auto [sec, p] : {std::pair{"grain_grain", &s.grain_grain}, std::pair{"grain_wall", &s.grain_wall}})
+        t += fmt::format("[{}]\ne0 = {}\nmu = {}\nbeta0 = {}\n\n", sec, num(p->e0), num(p->mu), num(p->beta0));
+    const Sampling& sm = s.sampling;
+    t += fmt::format("[sampling]\nphases = {}\nbin_width = {}\ntransient_cycles = {}\ncycles = {}\nfine_phases = {}\n"
+                     "z_max = {}\n\n", sm.phases, num(sm.bin_width), sm.transient_cycles, sm.cycles, sm.fine_phases,
+                     num(sm.z_max));
+    const MdSettings& m = s.md;
+    t += fmt::format("[md]\nseed = {}\nblocks = {}\ntc = {}\nshell = {}\ncheck = {}\nmax_overlap = {}\n\n", m.seed, m.blocks,
+                     num(m.tc), num(m.shell), m.check ? "true" : "false", num(m.max_overlap));
+    const ContinuumSettings& c = s.continuum;
+    t += fmt::format("[continuum]\nclosure = {}\nrestitution = {}\nfriction = {}\nplate_bc = {}\nintegrator = {}\n"
+                     "limiter = {}\ncells = {}\nlid_height = {}\nrtol = {}\natol = {}\ndensity_floor = {}\ncfl = {}\n",
+                     q(c.closure), q(c.restitution), q(c.friction), q(c.plate_bc), q(c.integrator), q(c.limiter),
+                     c.cells, num(c.lid_height), num(c.rtol), num(c.atol), num(c.density_floor), num(c.cfl));
+    if (s.sidewalls != Sidewalls::none)
+        t += "# note: the 1D continuum ignores box.sidewalls (horizontally uniform model)\n";
+    return t;
+}
+
+} // namespace granshock

@@ -1,0 +1,37 @@
+#pragma once
+// Regression checks of profiles: RESULT against REFERENCE, value by value. Statistical inputs (both
+// carry standard errors) pass within k combined standard errors; deterministic inputs within
+// |a - b| <= atol + rtol |b|. Files that are not comparable (different scene, grids or engine kind)
+// are refused with an InputError naming the difference.
+#include <string>
+#include <vector>
+
+#include "shock/profile.hpp"
+
+namespace granshock::validation {
+
+struct CheckOptions {
+    double k = 5.0;       // combined standard errors (statistical inputs)
+    double rtol = 1e-6;   // deterministic inputs
+    double atol = 1e-10;
+    int worst = 10;       // how many worst values to report
+};
+
+struct CheckFailure {
+    std::string dataset;
+    std::size_t phase_index = 0, z_index = 0; // z_index unused for 1D series
+    double phase = 0, z = 0;
+    double result = 0, reference = 0;
+    double score = 0; // |a-b| / allowed; > 1 fails
+};
+
+struct CheckReport {
+    bool statistical = false;
+    std::size_t compared = 0, failed = 0;
+    std::vector<CheckFailure> worst; // sorted by score, largest first (also the worst passing ones)
+    bool passed() const { return failed == 0; }
+};
+
+CheckReport check_profiles(const Profile& result, const Profile& reference, const CheckOptions& opt);
+
+} // namespace granshock::validation

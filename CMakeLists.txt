@@ -30,7 +30,6 @@ find_package(SUNDIALS 6.4 REQUIRED CONFIG)
 # file driver.
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
 find_library(HDF5_HL_LIBRARY NAMES hdf5_openmpi_hl REQUIRED)
-find_package(tomlplusplus REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)

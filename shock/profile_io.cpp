@@ -45,16 +45,16 @@ Handle checked(hid_t id, herr_t (*close)(hid_t), const std::string& what) {
 
 // ---- writing ------------------------------------------------------------------------------------
 
+// Variable-length UTF-8 strings: h5py and xarray read them as str (fixed-length ones come back as bytes).
 void put_string_attr(hid_t obj, const std::string& name, const std::string& value) {
     Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
-    check(H5Tset_size(type.get(), value.empty() ? 1 : value.size()), "string size");
+    check(H5Tset_size(type.get(), H5T_VARIABLE), "string size");
     check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string charset");
-    check(H5Tset_strpad(type.get(), H5T_STR_NULLPAD), "string padding");
     Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
     Handle attr = checked(H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
                           "attribute " + name);
-    const char* data = value.empty() ? "" : value.data();
-    check(H5Awrite(attr.get(), type.get(), data), "write attribute " + name);
+    const char* data = value.c_str();
+    check(H5Awrite(attr.get(), type.get(), &data), "write attribute " + name);
 }
 
 void put_double_attr(hid_t obj, const std::string& name, double value) {
@@ -150,18 +150,17 @@ std::string get_string_attr(hid_t obj, const char* name, const std::string& wher
     if (H5Tis_variable_str(type.get()) > 0) {
         Handle mem = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
         check(H5Tset_size(mem.get(), H5T_VARIABLE), "vlen size");
+        check(H5Tset_cset(mem.get(), H5Tget_cset(type.get())), "vlen charset");
         char* buf = nullptr;
         check(H5Aread(attr.get(), mem.get(), &buf), std::string("read attribute ") + name);
         std::string out = buf ? buf : "";
         H5free_memory(buf);
         return out;
     }
+    // Fixed-length: read with the file's own string type (same size, padding and character set).
     const std::size_t n = H5Tget_size(type.get());
     std::string out(n, '\0');
-    Handle mem = checked(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
-    check(H5Tset_size(mem.get(), n), "string size");
-    check(H5Tset_strpad(mem.get(), H5T_STR_NULLPAD), "string padding");
-    check(H5Aread(attr.get(), mem.get(), out.data()), std::string("read attribute ") + name);
+    check(H5Aread(attr.get(), type.get(), out.data()), std::string("read attribute ") + name);
     while (!out.empty() && out.back() == '\0') out.pop_back();
     return out;
 }

@@ -3,7 +3,10 @@
 // and every problem is reported as one line naming the key, the value and what is allowed.
 #include "shock/scene.hpp"
 
+#include "shock/toml_reader.hpp"
+
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <map>
 #include <cmath>
@@ -15,7 +18,6 @@
 #include <variant>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 namespace granshock {
 
@@ -50,27 +52,28 @@ struct KeySpec {
     bool required;       // required keys have no default
     std::string allowed; // human-readable statement of what is allowed, for error lines
     // Validates a present value; returns false if out of range. Absent optional keys get defaults later.
-    std::function<bool(const toml::node&)> ok = nullptr;
+    std::function<bool(const TomlValue&)> ok = nullptr;
 };
 
-bool finite_num(const toml::node& n, double& v) {
-    if (auto i = n.as_integer()) { v = static_cast<double>(i->get()); return true; }
-    if (auto f = n.as_floating_point()) { v = f->get(); return std::isfinite(v); }
+using VK = TomlValue::Kind;
+
+bool finite_num(const TomlValue& n, double& v) {
+    if (n.kind == VK::integer) { v = static_cast<double>(n.i); return true; }
+    if (n.kind == VK::floating) { v = n.f; return std::isfinite(v); }
     return false;
 }
 auto num_in(double lo, double hi) {
-    return [=](const toml::node& n) { double v; return finite_num(n, v) && v >= lo && v <= hi; };
+    return [=](const TomlValue& n) { double v; return finite_num(n, v) && v >= lo && v <= hi; };
 }
 auto num_gt(double lo) {
-    return [=](const toml::node& n) { double v; return finite_num(n, v) && v > lo; };
+    return [=](const TomlValue& n) { double v; return finite_num(n, v) && v > lo; };
 }
 auto int_in(std::int64_t lo, std::int64_t hi) {
-    return [=](const toml::node& n) { auto i = n.as_integer(); return i && i->get() >= lo && i->get() <= hi; };
+    return [=](const TomlValue& n) { return n.kind == VK::integer && n.i >= lo && n.i <= hi; };
 }
 auto one_of(std::vector<std::string> names) {
-    return [names = std::move(names)](const toml::node& n) {
-        auto s = n.as_string();
-        return s && std::find(names.begin(), names.end(), s->get()) != names.end();
+    return [names = std::move(names)](const TomlValue& n) {
+        return n.kind == VK::string && std::find(names.begin(), names.end(), n.s) != names.end();
     };
 }
 std::string list(const std::vector<std::string>& v) {
@@ -91,11 +94,11 @@ const std::vector<KeySpec>& schema() {
     static const std::vector<KeySpec> s = [] {
         std::vector<KeySpec> v;
         auto add = [&](std::string k, Kind kind, bool req, std::string allowed,
-                       std::function<bool(const toml::node&)> ok = nullptr) {
+                       std::function<bool(const TomlValue&)> ok = nullptr) {
             v.push_back({std::move(k), kind, req, std::move(allowed), std::move(ok)});
         };
         add("name", Kind::string, true, "a non-empty string",
-            [](const toml::node& n) { return n.as_string() && !n.as_string()->get().empty(); });
+            [](const TomlValue& n) { return n.kind == VK::string && !n.s.empty(); });
         add("grains.count", Kind::integer, true, "an integer from 1 to 10000000", int_in(1, 10'000'000));
         add("box.lx", Kind::number, true, "a number >= 1 (at least one grain diameter)", num_in(1.0, 1e6));
         add("box.ly", Kind::number, true, "a number >= 1 (at least one grain diameter)", num_in(1.0, 1e6));
@@ -118,10 +121,10 @@ const std::vector<KeySpec>& schema() {
         add("md.seed", Kind::integer, true, "an integer >= 0", int_in(0, INT64_MAX));
         add("md.blocks", Kind::integer, false, "an integer from 1 to sampling.cycles (1: no error bars)", int_in(1, 100'000'000));
         add("md.tc", Kind::number, false, "a number >= 0 (0 turns the TC rule off)", num_in(0.0, 1e300));
-        add("md.shell", Kind::number, false, "a number in (0, 10]", [](const toml::node& n) {
+        add("md.shell", Kind::number, false, "a number in (0, 10]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 10; });
         add("md.check", Kind::boolean, false, "true or false");
-        add("md.max_overlap", Kind::number, false, "a number in (0, 0.5]", [](const toml::node& n) {
+        add("md.max_overlap", Kind::number, false, "a number in (0, 0.5]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.5; });
         add("continuum.closure", Kind::string, false, "one of " + list(kClosures), one_of(kClosures));
         add("continuum.restitution", Kind::string, false, "one of " + list(kRestitution), one_of(kRestitution));
@@ -131,13 +134,13 @@ const std::vector<KeySpec>& schema() {
         add("continuum.limiter", Kind::string, false, "one of " + list(kLimiters), one_of(kLimiters));
         add("continuum.cells", Kind::integer, false, "an integer from 10 to 1000000", int_in(10, 1'000'000));
         add("continuum.lid_height", Kind::number, false, "a number > 0", num_gt(0.0));
-        add("continuum.rtol", Kind::number, false, "a number in (0, 0.1]", [](const toml::node& n) {
+        add("continuum.rtol", Kind::number, false, "a number in (0, 0.1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
-        add("continuum.atol", Kind::number, false, "a number in (0, 0.1]", [](const toml::node& n) {
+        add("continuum.atol", Kind::number, false, "a number in (0, 0.1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
-        add("continuum.density_floor", Kind::number, false, "a number in (0, 0.01]", [](const toml::node& n) {
+        add("continuum.density_floor", Kind::number, false, "a number in (0, 0.01]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.01; });
-        add("continuum.cfl", Kind::number, false, "a number in (0, 1]", [](const toml::node& n) {
+        add("continuum.cfl", Kind::number, false, "a number in (0, 1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 1; });
         return v;
     }();
@@ -174,23 +177,24 @@ std::string suggestion(const std::string& key) {
 }
 
 // A short, safe rendering of a value for error lines (never the whole of a huge string).
-std::string show(const toml::node& n) {
-    std::ostringstream os;
-    if (auto s = n.as_string()) {
-        std::string v = s->get();
-        if (v.size() > 40) v = v.substr(0, 40) + "...";
+std::string show(const TomlValue& n) {
+    switch (n.kind) {
+    case VK::string: {
+        std::string v = n.s.size() > 40 ? n.s.substr(0, 40) + "..." : n.s;
         std::string esc;
         for (unsigned char c : v) esc += (c < 0x20 || c == 0x7f) ? '?' : static_cast<char>(c);
         return "\"" + esc + "\"";
     }
-    if (n.is_table()) return "a table";
-    if (n.is_array()) return "an array";
-    n.visit([&](auto&& v) {
-        if constexpr (toml::is_number<decltype(v)> || toml::is_boolean<decltype(v)>) os << v;
-        else os << "a date/time value";
-    });
-    std::string out = os.str();
-    return out.size() > 40 ? out.substr(0, 40) + "..." : out;
+    case VK::boolean: return n.b ? "true" : "false";
+    case VK::integer:
+    case VK::floating:
+        if (!n.raw.empty()) return n.raw;
+        if (n.kind == VK::integer) return fmt::format("{}", n.i);
+        if (std::isnan(n.f)) return "nan";
+        if (std::isinf(n.f)) return n.f > 0 ? "inf" : "-inf";
+        return fmt::format("{}", n.f);
+    }
+    return "";
 }
 
 const char* kind_name(Kind k) {
@@ -203,72 +207,60 @@ const char* kind_name(Kind k) {
     return "";
 }
 
-bool kind_matches(Kind k, const toml::node& n) {
+bool kind_matches(Kind k, const TomlValue& n) {
     switch (k) {
-    case Kind::integer: return n.is_integer();
-    case Kind::number: return n.is_integer() || n.is_floating_point();
-    case Kind::string: return n.is_string();
-    case Kind::boolean: return n.is_boolean();
+    case Kind::integer: return n.kind == VK::integer;
+    case Kind::number: return n.kind == VK::integer || n.kind == VK::floating;
+    case Kind::string: return n.kind == VK::string;
+    case Kind::boolean: return n.kind == VK::boolean;
     }
     return false;
 }
 
-// Flatten a table into dotted keys; tables nested deeper than the schema allows are leaves.
-void flatten(const toml::table& t, const std::string& prefix, std::vector<std::pair<std::string, const toml::node*>>& out) {
-    for (auto&& [k, v] : t) {
-        std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-        if (auto sub = v.as_table(); sub && prefix.empty() && !find_spec(key)) flatten(*sub, key, out);
-        else out.emplace_back(key, &v);
-    }
-}
-
-// Insert a --set value at a dotted path. The value is TOML syntax (2.5, true, "x"); a bare word that is
-// not valid TOML is taken as a string, so --set box.sidewalls=xy works without shell quoting.
-void apply_override(toml::table& root, const std::string& key, const std::string& value, std::vector<std::string>& errors) {
-    if (key.empty()) { errors.push_back("--set: empty key"); return; }
-    std::vector<std::string> parts;
-    std::string part;
-    std::istringstream is(key);
-    while (std::getline(is, part, '.')) parts.push_back(part);
-    if (key.back() == '.' || std::any_of(parts.begin(), parts.end(), [](auto& p) { return p.empty(); })) {
+// Apply a --set value at a dotted key. The value is TOML syntax (2.5, true, "x"); a bare word that is not a
+// TOML value is taken as a string, so --set box.sidewalls=xy works without shell quoting.
+void apply_override(std::map<std::string, TomlValue>& kv, const std::string& key, const std::string& value,
+                    std::vector<std::string>& errors) {
+    const bool malformed = key.empty() || key.front() == '.' || key.back() == '.' || key.find("..") != std::string::npos ||
+                           std::any_of(key.begin(), key.end(), [](char c) {
+                               return !(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
+                           });
+    if (malformed) {
         errors.push_back(fmt::format("--set {}: malformed key (expected section.key, e.g. drive.gamma)", key));
         return;
     }
-    toml::table* t = &root;
-    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
-        auto* node = t->get(parts[i]);
-        if (!node) node = &t->insert_or_assign(parts[i], toml::table{}).first->second;
-        t = node->as_table();
-        if (!t) { errors.push_back(fmt::format("--set {}: '{}' is not a table", key, parts[i])); return; }
+    for (std::size_t d = key.find('.'); d != std::string::npos; d = key.find('.', d + 1))
+        if (kv.count(key.substr(0, d))) {
+            errors.push_back(fmt::format("--set {}: '{}' is not a table", key, key.substr(0, d)));
+            return;
+        }
+    TomlValue v;
+    if (!read_toml_value(value, v)) {
+        v = TomlValue{};
+        v.kind = VK::string;
+        v.s = value;
     }
-    toml::table parsed;
-    bool as_toml = false;
-    try {
-        parsed = toml::parse("v = " + value);
-        as_toml = parsed.size() == 1 && parsed.contains("v");
-    } catch (const toml::parse_error&) {
-        as_toml = false;
-    }
-    if (as_toml) t->insert_or_assign(parts.back(), *parsed.get("v"));
-    else t->insert_or_assign(parts.back(), value);
+    kv[key] = v;
 }
 
-double get_num(const std::map<std::string, const toml::node*>& kv, const std::string& key, double dflt) {
+using Values = std::map<std::string, TomlValue>;
+
+double get_num(const Values& kv, const std::string& key, double dflt) {
     auto it = kv.find(key);
     if (it == kv.end()) return dflt;
     double v = dflt;
-    finite_num(*it->second, v);
+    finite_num(it->second, v);
     return v;
 }
-std::int64_t get_int(const std::map<std::string, const toml::node*>& kv, const std::string& key, std::int64_t dflt) {
+std::int64_t get_int(const Values& kv, const std::string& key, std::int64_t dflt) {
     auto it = kv.find(key);
-    if (it == kv.end() || !it->second->is_integer()) return dflt;
-    return it->second->as_integer()->get();
+    if (it == kv.end() || it->second.kind != VK::integer) return dflt;
+    return it->second.i;
 }
-std::string get_str(const std::map<std::string, const toml::node*>& kv, const std::string& key, const std::string& dflt) {
+std::string get_str(const Values& kv, const std::string& key, const std::string& dflt) {
     auto it = kv.find(key);
-    if (it == kv.end() || !it->second->is_string()) return dflt;
-    return it->second->as_string()->get();
+    if (it == kv.end() || it->second.kind != VK::string) return dflt;
+    return it->second.s;
 }
 
 } // namespace
@@ -282,52 +274,39 @@ std::pair<std::string, std::string> parse_override(const std::string& kv) {
 
 Scene parse_scene(const std::string& text, const std::string& origin,
                   const std::vector<std::pair<std::string, std::string>>& overrides) {
-    if (text.find('\0') != std::string::npos)
-        throw SceneError(fmt::format("{}: not a text file (contains a NUL byte)", origin));
-    toml::table root;
-    try {
-        root = toml::parse(text, origin);
-    } catch (const toml::parse_error& e) {
-        const auto& src = e.source();
-        throw SceneError(fmt::format("{}:{}:{}: not valid TOML: {}", origin, src.begin.line, src.begin.column,
-                                     e.description()));
-    }
+    Values all = read_toml(text, origin);
     std::vector<std::string> errors;
-    for (const auto& [k, v] : overrides) apply_override(root, k, v, errors);
-
-    std::vector<std::pair<std::string, const toml::node*>> flat;
-    flatten(root, "", flat);
+    for (const auto& [k, v] : overrides) apply_override(all, k, v, errors);
     // A bad value that came from --set is reported against the override, not the file.
     auto where = [&](const std::string& key) {
         for (auto it = overrides.rbegin(); it != overrides.rend(); ++it)
             if (it->first == key) return fmt::format("--set {}={}", it->first, it->second);
         return origin;
     };
-    std::map<std::string, const toml::node*> kv;
-    for (const auto& [key, node] : flat) {
+    Values kv; // the valid values
+    for (const auto& [key, node] : all) {
         const KeySpec* spec = find_spec(key);
         if (!spec) {
             errors.push_back(fmt::format("{}: unknown key '{}'{}", where(key), key, suggestion(key)));
             continue;
         }
-        if (!kind_matches(spec->kind, *node)) {
-            errors.push_back(fmt::format("{}: {} = {}: must be {} ({})", where(key), key, show(*node), kind_name(spec->kind),
+        if (!kind_matches(spec->kind, node)) {
+            errors.push_back(fmt::format("{}: {} = {}: must be {} ({})", where(key), key, show(node), kind_name(spec->kind),
                                          spec->allowed));
             continue;
         }
-        if (spec->ok && !spec->ok(*node)) {
-            errors.push_back(fmt::format("{}: {} = {}: must be {}", where(key), key, show(*node), spec->allowed));
+        if (spec->ok && !spec->ok(node)) {
+            errors.push_back(fmt::format("{}: {} = {}: must be {}", where(key), key, show(node), spec->allowed));
             continue;
         }
         kv[key] = node;
     }
-    for (const auto& spec : schema()) {
-        bool present = std::any_of(flat.begin(), flat.end(), [&](auto& p) { return p.first == spec.key; });
-        if (spec.required && !present) errors.push_back(fmt::format("{}: missing required key '{}' ({})", origin, spec.key, spec.allowed));
-    }
+    for (const auto& spec : schema())
+        if (spec.required && !all.count(spec.key))
+            errors.push_back(fmt::format("{}: missing required key '{}' ({})", origin, spec.key, spec.allowed));
 
     // The drive: exactly one of the pairs (gamma, fstar) and (amplitude, frequency).
-    auto has = [&](const char* k) { return std::any_of(flat.begin(), flat.end(), [&](auto& p) { return p.first == k; }); };
+    auto has = [&](const char* k) { return all.count(k) > 0; };
     bool g = has("drive.gamma"), f = has("drive.fstar"), a = has("drive.amplitude"), fr = has("drive.frequency");
     if ((g || f) && (a || fr))
         errors.push_back(fmt::format("{}: [drive] gives both (gamma, fstar) and (amplitude, frequency): give exactly one pair", origin));
@@ -405,7 +384,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
                                      origin, md.blocks, sm.cycles));
     md.tc = get_num(kv, "md.tc", 0.0);
     md.shell = get_num(kv, "md.shell", 0.4);
-    if (auto it = kv.find("md.check"); it != kv.end()) md.check = it->second->as_boolean()->get();
+    if (auto it = kv.find("md.check"); it != kv.end()) md.check = it->second.b;
     md.max_overlap = get_num(kv, "md.max_overlap", 1e-9);
 
     ContinuumSettings& c = s.continuum;

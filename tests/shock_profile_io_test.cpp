@@ -1,0 +1,228 @@
+// Profile files: the HDF5 round trip of every dataset and attribute, refusal to overwrite, atomic
+// writes, and clear errors for files that are not profile files.
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include "shock/errors.hpp"
+#include "shock/output_file.hpp"
+#include "shock/profile_io.hpp"
+#include "shock/scene.hpp"
+
+using namespace granshock;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string temp_path(const std::string& name) {
+    fs::path dir = fs::path(::testing::TempDir()) / "granshock_profile_io";
+    fs::create_directories(dir);
+    fs::path p = dir / name;
+    fs::remove(p);
+    return p.string();
+}
+
+Field2 random_field(std::size_t P, std::size_t Z, std::mt19937_64& rng) {
+    Field2 f(P, Z);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (auto& x : f.v) x = u(rng);
+    return f;
+}
+
+Profile sample_profile(bool with_errors, bool with_theta) {
+    Scene s = load_scene("shock-frictional");
+    Profile p;
+    p.engine = with_errors ? "md" : "continuum";
+    p.scene = effective_toml(s);
+    p.scene_source = s.source;
+    p.granshock_version = GRANSHOCK_VERSION;
+    p.phase = phase_grid(s.sampling.phases);
+    p.z = z_grid(s);
+    std::mt19937_64 rng(42);
+    const std::size_t P = p.P(), Z = p.Z();
+    p.nu = random_field(P, Z, rng);
+    p.T = random_field(P, Z, rng);
+    p.w = random_field(P, Z, rng);
+    p.T.v[3] = std::numeric_limits<double>::quiet_NaN(); // an empty bin: T undefined
+    if (with_errors) {
+        p.nu_err = random_field(P, Z, rng);
+        p.T_err = random_field(P, Z, rng);
+        p.w_err = random_field(P, Z, rng);
+    }
+    if (with_theta) {
+        p.Theta = random_field(P, Z, rng);
+        if (with_errors) p.Theta_err = random_field(P, Z, rng);
+    }
+    p.phase_fine = fine_phase_grid(s.sampling.fine_phases);
+    p.plate_pressure.assign(p.phase_fine.size(), 0.0);
+    for (std::size_t k = 0; k < p.phase_fine.size(); ++k) p.plate_pressure[k] = 1.0 + std::sin(6.28 * p.phase_fine[k]);
+    if (with_errors) p.plate_pressure_err.assign(p.phase_fine.size(), 0.01);
+    p.z_cm.assign(P, 7.5);
+    if (with_errors) p.z_cm_err.assign(P, 0.1);
+    p.kinetic_energy.assign(P, 2.0);
+    if (with_theta) p.rotational_energy.assign(P, 0.5);
+    p.stats["collisions_per_grain_per_cycle_gg"] = 123.25;
+    p.stats["energy_balance_residual"] = 1.5e-13;
+    p.stats_text["integrator"] = "sundials-cvode";
+    return p;
+}
+
+void expect_same_field(const Field2& a, const Field2& b, const char* name) {
+    ASSERT_EQ(a.P, b.P) << name;
+    ASSERT_EQ(a.Z, b.Z) << name;
+    ASSERT_EQ(a.v.size(), b.v.size()) << name;
+    for (std::size_t i = 0; i < a.v.size(); ++i) {
+        if (std::isnan(a.v[i])) EXPECT_TRUE(std::isnan(b.v[i])) << name << "[" << i << "]";
+        else EXPECT_EQ(a.v[i], b.v[i]) << name << "[" << i << "]";
+    }
+}
+
+std::string attr_string(hid_t obj, const char* dset, const char* name) {
+    hid_t attr = H5Aopen_by_name(obj, dset, name, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(attr, 0) << dset << "@" << name;
+    if (attr < 0) return {};
+    hid_t type = H5Aget_type(attr);
+    EXPECT_GT(H5Tis_variable_str(type), 0) << dset << "@" << name << ": h5py reads variable-length strings as str";
+    char* buf = nullptr;
+    H5Aread(attr, type, &buf);
+    std::string s = buf ? buf : "";
+    H5free_memory(buf);
+    H5Tclose(type);
+    H5Aclose(attr);
+    return s;
+}
+
+} // namespace
+
+TEST(ProfileIO, RoundTripsEveryDatasetAndAttribute) {
+    for (bool errs : {true, false}) {
+        for (bool theta : {true, false}) {
+            const Profile p = sample_profile(errs, theta);
+            const std::string path = temp_path("roundtrip.h5");
+            write_profile(p, path, false);
+            const Profile q = read_profile(path);
+            EXPECT_EQ(q.engine, p.engine);
+            EXPECT_EQ(q.scene, p.scene);
+            EXPECT_EQ(q.scene_source, p.scene_source);
+            EXPECT_EQ(q.granshock_version, p.granshock_version);
+            EXPECT_EQ(q.phase, p.phase);
+            EXPECT_EQ(q.z, p.z);
+            expect_same_field(q.nu, p.nu, "nu");
+            expect_same_field(q.T, p.T, "T");
+            expect_same_field(q.w, p.w, "w");
+            expect_same_field(q.nu_err, p.nu_err, "nu_err");
+            expect_same_field(q.T_err, p.T_err, "T_err");
+            expect_same_field(q.w_err, p.w_err, "w_err");
+            expect_same_field(q.Theta, p.Theta, "Theta");
+            expect_same_field(q.Theta_err, p.Theta_err, "Theta_err");
+            EXPECT_EQ(q.phase_fine, p.phase_fine);
+            EXPECT_EQ(q.plate_pressure, p.plate_pressure);
+            EXPECT_EQ(q.plate_pressure_err, p.plate_pressure_err);
+            EXPECT_EQ(q.z_cm, p.z_cm);
+            EXPECT_EQ(q.z_cm_err, p.z_cm_err);
+            EXPECT_EQ(q.kinetic_energy, p.kinetic_energy);
+            EXPECT_EQ(q.rotational_energy, p.rotational_energy);
+            EXPECT_EQ(q.stats, p.stats);
+            EXPECT_EQ(q.stats_text, p.stats_text);
+            // The stored scene parses back into the same scene.
+            EXPECT_EQ(effective_toml(parse_scene(q.scene, "stored")), p.scene);
+            fs::remove(path);
+        }
+    }
+}
+
+TEST(ProfileIO, EveryDatasetHasUnitsLongNameAndDimensionScales) {
+    const Profile p = sample_profile(true, true);
+    const std::string path = temp_path("scales.h5");
+    write_profile(p, path, false);
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    for (const char* d : {"phase", "z", "phase_fine", "nu", "nu_err", "T", "T_err", "w", "w_err", "Theta", "Theta_err",
+                          "plate_pressure", "plate_pressure_err", "z_cm", "z_cm_err", "kinetic_energy", "rotational_energy"}) {
+        EXPECT_FALSE(attr_string(f, d, "units").empty()) << d;
+        EXPECT_FALSE(attr_string(f, d, "long_name").empty()) << d;
+    }
+    hid_t phase = H5Dopen2(f, "phase", H5P_DEFAULT), z = H5Dopen2(f, "z", H5P_DEFAULT);
+    hid_t fine = H5Dopen2(f, "phase_fine", H5P_DEFAULT);
+    EXPECT_GT(H5DSis_scale(phase), 0);
+    EXPECT_GT(H5DSis_scale(z), 0);
+    EXPECT_GT(H5DSis_scale(fine), 0);
+    for (const char* d : {"nu", "T", "w", "nu_err", "Theta"}) {
+        hid_t ds = H5Dopen2(f, d, H5P_DEFAULT);
+        EXPECT_GT(H5DSis_attached(ds, phase, 0), 0) << d;
+        EXPECT_GT(H5DSis_attached(ds, z, 1), 0) << d;
+        H5Dclose(ds);
+    }
+    hid_t pp = H5Dopen2(f, "plate_pressure", H5P_DEFAULT);
+    EXPECT_GT(H5DSis_attached(pp, fine, 0), 0);
+    H5Dclose(pp);
+    hid_t zc = H5Dopen2(f, "z_cm", H5P_DEFAULT);
+    EXPECT_GT(H5DSis_attached(zc, phase, 0), 0);
+    H5Dclose(zc);
+    EXPECT_EQ(attr_string(f, ".", "engine"), "md");
+    H5Dclose(phase); H5Dclose(z); H5Dclose(fine);
+    H5Fclose(f);
+}
+
+TEST(ProfileIO, RefusesToOverwriteWithoutForce) {
+    const Profile p = sample_profile(false, false);
+    const std::string path = temp_path("exists.h5");
+    { std::ofstream(path) << "precious"; }
+    EXPECT_THROW(write_profile(p, path, false), InputError);
+    std::ifstream in(path);
+    std::string content;
+    in >> content;
+    EXPECT_EQ(content, "precious"); // untouched
+    write_profile(p, path, true);
+    EXPECT_EQ(read_profile(path).engine, "continuum");
+    EXPECT_THROW(check_output_path(path, false), InputError);
+    EXPECT_NO_THROW(check_output_path(path, true));
+    EXPECT_THROW(check_output_path("/nonexistent-dir/x.h5", true), InputError);
+}
+
+TEST(ProfileIO, FailedWriteLeavesNoFile) {
+    Profile p = sample_profile(false, false);
+    p.T.v.pop_back(); // inconsistent shape: the writer fails midway
+    const std::string path = temp_path("broken.h5");
+    EXPECT_ANY_THROW(write_profile(p, path, false));
+    EXPECT_FALSE(fs::exists(path));
+    for (const auto& e : fs::directory_iterator(fs::path(path).parent_path()))
+        EXPECT_EQ(e.path().filename().string().find(".broken.h5.tmp"), std::string::npos) << "temporary left behind";
+}
+
+TEST(ProfileIO, WriteGoesThroughATemporaryName) {
+    const std::string path = temp_path("atomic.h5");
+    AtomicOutput out(path, false);
+    EXPECT_NE(out.temp_path(), path);
+    EXPECT_EQ(fs::path(out.temp_path()).parent_path(), fs::path(path).parent_path()); // same filesystem
+    { std::ofstream(out.temp_path()) << "x"; }
+    EXPECT_FALSE(fs::exists(path)); // nothing that looks complete before commit
+    out.commit();
+    EXPECT_TRUE(fs::exists(path));
+    EXPECT_FALSE(fs::exists(out.temp_path()));
+    {
+        AtomicOutput abandoned(temp_path("abandoned.h5"), false);
+        std::ofstream(abandoned.temp_path()) << "partial";
+    } // an interrupted writer: the destructor removes the temporary
+    EXPECT_FALSE(fs::exists(temp_path("abandoned.h5")));
+}
+
+TEST(ProfileIO, ReadingSomethingElseIsAClearError) {
+    EXPECT_THROW(read_profile("/nonexistent.h5"), InputError);
+    const std::string text = temp_path("text.h5");
+    { std::ofstream(text) << "not hdf5"; }
+    EXPECT_THROW(read_profile(text), InputError);
+    const std::string empty = temp_path("empty.h5");
+    hid_t f = H5Fcreate(empty.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(f);
+    try {
+        read_profile(empty);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("not a granshock profile file"), std::string::npos);
+    }
+}

@@ -15,6 +15,9 @@ namespace continuum {
 constexpr double nu_max = 0.65; // random close packing, where g0 diverges
 
 // Radial distribution at contact g0(nu) = [1 - (nu/nu_max)^(4 nu_max/3)]^-1 and its derivative.
+// Both return +infinity for nu >= nu_max (the divergence at random close packing; dg0_dnu also at
+// nu = 0, where its slope ~ nu^(4 nu_max/3 - 1) is integrable but infinite) and throw
+// std::domain_error for negative or NaN nu.
 double g0(double nu);
 double dg0_dnu(double nu);
 inline double volume_fraction(double n) { return 0.5235987755982988 * n; } // pi/6 n
@@ -33,11 +36,20 @@ struct Coefficients {
 
 // Collisional exchange of the two-temperature model: rates of change of the translational and
 // rotational energy densities, (3/2) n dT/dt|coll and (3/2) n dTheta/dt|coll.
+// When has_rotation() is true, ALL collisional energy changes are here and eval().gamma is 0 (so
+// the cooling is not counted twice); the total dissipation rate is -(dET + dETheta).
 struct Exchange {
     double dET = 0;     // (3/2) n dT/dt from collisions (includes inelastic loss)
     double dETheta = 0; // (3/2) n dTheta/dt from collisions
+    // partial derivatives for Jacobians (each at fixed other two of n, T, Theta)
+    double dET_dn = 0, dET_dT = 0, dET_dTheta = 0;
+    double dETheta_dn = 0, dETheta_dT = 0, dETheta_dTheta = 0;
 };
 
+// Robustness contract: every member throws std::domain_error (with the offending values in the
+// message) for non-finite or non-positive n or T, for Theta < 0, and for n at or above the jamming
+// density (nu >= nu_max): the coefficients diverge there and returning inf/NaN would only move the
+// failure. The solver keeps nu < nu_max by construction; a throw means a bug or a failed step.
 class Closure {
 public:
     virtual ~Closure() = default;

@@ -1,0 +1,246 @@
+// Constitutive closures of the 1D Jenkins-Richman equations (physics.md sections 3 and 4).
+//
+// A closure is assembled from three independently registered parts, each chosen by name from the
+// scene's [continuum] table:
+//   closure set  ("bougie", "enskog")   - the transport forms: pressure, viscosities, conductivity;
+//   restitution  ("temperature", ...)   - the normal restitution law seen by the cooling term;
+//   friction     ("none", ...)          - how Walton's tangential rule enters the cooling/exchange.
+// Each registry is a map from name to factory, so adding a model is one function plus one line in
+// its table. The finite-volume core sees only the Closure interface of closures.hpp.
+#include "continuum/closures.hpp"
+
+#include "continuum/friction.hpp"
+#include "continuum/restitution.hpp"
+#include "shock/scene.hpp"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace granshock {
+namespace continuum {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+constexpr double sqrt_pi = 1.77245385090551602730;
+constexpr double g0_exponent = 4.0 * nu_max / 3.0; // the 4 nu_max / 3 of g0
+
+// (nu/nu_max)^(4 nu_max/3), the packing term of g0.
+double packing_term(double nu) { return std::pow(nu / nu_max, g0_exponent); }
+
+void check_volume_fraction(double nu, const char* who) {
+    if (!(nu >= 0.0)) { // also catches NaN
+        std::ostringstream os;
+        os << who << ": volume fraction nu = " << nu << " is negative or not a number";
+        throw std::domain_error(os.str());
+    }
+}
+
+// nu dg0/dnu, written without the factor (nu/nu_max)^(a-1), which diverges at nu = 0 although the
+// product with nu vanishes there.
+double nu_dg0_dnu(double nu) {
+    const double q = packing_term(nu);
+    const double g = 1.0 / (1.0 - q);
+    return g0_exponent * g * g * q;
+}
+
+[[noreturn]] void throw_jammed(double n, const char* who) {
+    std::ostringstream os;
+    os.precision(17);
+    os << who << ": number density n = " << n << " gives volume fraction nu = " << volume_fraction(n)
+       << " >= nu_max = " << nu_max << ", where g0 diverges (the solver must keep nu < nu_max)";
+    throw std::domain_error(os.str());
+}
+
+void check_state(double n, double T, const char* who) {
+    if (!(n > 0.0) || !std::isfinite(n) || !(T > 0.0) || !std::isfinite(T)) {
+        std::ostringstream os;
+        os.precision(17);
+        os << who << ": needs finite n > 0 and T > 0, got n = " << n << ", T = " << T;
+        throw std::domain_error(os.str());
+    }
+    if (volume_fraction(n) >= nu_max) throw_jammed(n, who);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Closure sets: the transport forms of physics.md section 3.
+
+struct TransportSet {
+    std::string name;
+    bool elastic_pressure = true; // pressure's (1 + e) taken as 2 (Bougie et al. 2002)
+    bool kinetic_terms = false;   // add the purely kinetic Enskog parts of eta and kappa
+};
+
+TransportSet make_bougie() { return {"bougie", true, false}; }
+TransportSet make_enskog() { return {"enskog", false, true}; }
+
+const std::map<std::string, std::function<TransportSet()>>& closure_sets() {
+    static const std::map<std::string, std::function<TransportSet()>> m = {
+        {"bougie", make_bougie},
+        {"enskog", make_enskog},
+    };
+    return m;
+}
+
+template <class Map>
+std::vector<std::string> keys_of(const Map& m) {
+    std::vector<std::string> k;
+    for (const auto& kv : m) k.push_back(kv.first);
+    return k;
+}
+
+template <class Map>
+[[noreturn]] void throw_unknown(const char* key, const std::string& value, const Map& m) {
+    std::ostringstream os;
+    os << "continuum." << key << " = \"" << value << "\" is not a registered " << key
+       << "; allowed: ";
+    bool first = true;
+    for (const auto& kv : m) {
+        os << (first ? "" : ", ") << '"' << kv.first << '"';
+        first = false;
+    }
+    throw std::invalid_argument(os.str());
+}
+
+// ---------------------------------------------------------------------------------------------
+// The closure: a transport set plus a cooling model (restitution law with or without friction).
+
+class JenkinsRichmanClosure final : public Closure {
+public:
+    JenkinsRichmanClosure(TransportSet set, std::unique_ptr<CoolingModel> cooling)
+        : set_(std::move(set)), cooling_(std::move(cooling)) {}
+
+    std::string name() const override {
+        return set_.name + "/" + cooling_->restitution_name() + "/" + cooling_->friction_name();
+    }
+
+    Coefficients eval(double n, double T) const override {
+        check_state(n, T, "Closure::eval");
+        const double nu = volume_fraction(n);
+        const double q = packing_term(nu);
+        const double g0v = 1.0 / (1.0 - q);
+        const double G = nu * g0v;
+        const double nuGp = G + nu * nu_dg0_dnu(nu); // nu G'(nu) = n dG/dn
+        const double dnG = G + nuGp;                 // d(nG)/dn
+        const double sT = std::sqrt(T);
+
+        Coefficients c;
+        // Pressure p = n T [1 + 2 (1 + e) G]; e from the restitution law unless taken elastic.
+        double one_plus_e = 2.0, d_one_plus_e = 0.0;
+        if (!set_.elastic_pressure) {
+            const ValueSlope ep = cooling_->pressure_restitution(T);
+            one_plus_e = 1.0 + ep.v;
+            d_one_plus_e = ep.dv;
+        }
+        c.p = n * T * (1.0 + 2.0 * one_plus_e * G);
+        c.dp_dn = T * (1.0 + 2.0 * one_plus_e * dnG);
+        c.dp_dT = n * (1.0 + 2.0 * one_plus_e * G) + 2.0 * n * T * G * d_one_plus_e;
+
+        // Dense transport forms; the kinetic Enskog parts go as 1/G and dominate in the vacuum.
+        c.eta = sqrt_pi / 6.0 * n * sT * (1.0 + 0.8 * (1.0 + 12.0 / pi) * G);
+        c.lambda = 8.0 / (3.0 * sqrt_pi) * n * sT * G;
+        c.kappa = 15.0 * sqrt_pi / 16.0 * n * sT * (1.0 + 1.2 * (1.0 + 32.0 / (9.0 * pi)) * G);
+        if (set_.kinetic_terms) {
+            // n / G = 6 / (pi g0): the dilute Chapman-Enskog values divided by g0.
+            const double n_over_G = 6.0 / (pi * g0v);
+            c.eta += 5.0 * sqrt_pi / 96.0 * n_over_G * sT;
+            c.kappa += 25.0 * sqrt_pi / 128.0 * n_over_G * sT;
+        }
+
+        // Cooling gamma = (12/sqrt(pi)) (1 - e_eff^2) n G T^(3/2). The two-temperature model
+        // carries all collisional losses in exchange() instead (see closures.hpp).
+        if (!cooling_->has_rotation()) {
+            const ValueSlope L = cooling_->loss(T);
+            const double pre = 12.0 / sqrt_pi;
+            const double T32 = T * sT;
+            c.gamma = pre * L.v * n * G * T32;
+            c.dgamma_dn = pre * L.v * T32 * dnG;
+            c.dgamma_dT = pre * n * G * (1.5 * L.v * sT + L.dv * T32);
+        }
+        return c;
+    }
+
+    // Adiabatic sound speed: with internal energy (3/2) T per unit mass and no dissipation,
+    // n D(3T/2)/Dt = -p div w = (p/n) Dn/Dt, so (dT/dn)_s = 2p/(3 n^2) and
+    // c^2 = (dp/dn)_T + (dp/dT)_n 2p/(3 n^2). For p = nT(1+4G) this is physics.md's
+    // T [1 + 4G + 4 nu G' + (2/3)(1+4G)^2]; for "enskog" the same with its own (1+e), including
+    // de/dT when the restitution law depends on T.
+    double sound_speed2(double n, double T) const override {
+        const Coefficients c = eval(n, T);
+        return c.dp_dn + c.dp_dT * 2.0 * c.p / (3.0 * n * n);
+    }
+
+    bool has_rotation() const override { return cooling_->has_rotation(); }
+
+    Exchange exchange(double n, double T, double Theta) const override {
+        if (!cooling_->has_rotation()) return {};
+        check_state(n, T, "Closure::exchange");
+        if (!(Theta >= 0.0) || !std::isfinite(Theta)) {
+            std::ostringstream os;
+            os << "Closure::exchange: needs finite rotational temperature Theta >= 0, got " << Theta;
+            throw std::domain_error(os.str());
+        }
+        const double nu = volume_fraction(n);
+        const double q = packing_term(nu);
+        const double G = nu / (1.0 - q);
+        const double nuGp = G + nu * nu_dg0_dnu(nu);
+        const RotationalRates r = cooling_->rates(T, Theta);
+        // Collision rate per volume (12/sqrt(pi)) n G sqrt(T) times the per-collision averages.
+        const double R = 12.0 / sqrt_pi * n * G * std::sqrt(T);
+        const double dR_dn = 12.0 / sqrt_pi * (G + nuGp) * std::sqrt(T);
+        const double dR_dT = 0.5 * R / T;
+        Exchange e;
+        e.dET = R * r.tr;
+        e.dETheta = R * r.rot;
+        e.dET_dn = dR_dn * r.tr;
+        e.dETheta_dn = dR_dn * r.rot;
+        e.dET_dT = dR_dT * r.tr + R * r.tr_T;
+        e.dETheta_dT = dR_dT * r.rot + R * r.rot_T;
+        e.dET_dTheta = R * r.tr_Theta;
+        e.dETheta_dTheta = R * r.rot_Theta;
+        return e;
+    }
+
+    double wall_absorption(double n_w, double T_w) const override {
+        check_state(n_w, T_w, "Closure::wall_absorption");
+        const double chi = g0(volume_fraction(n_w));
+        const double L = cooling_->wall_loss(T_w);
+        return chi * L * n_w * T_w * std::sqrt(T_w) / std::sqrt(2.0 * pi);
+    }
+
+private:
+    TransportSet set_;
+    std::unique_ptr<CoolingModel> cooling_;
+};
+
+} // namespace
+
+double g0(double nu) {
+    check_volume_fraction(nu, "g0");
+    if (nu >= nu_max) return std::numeric_limits<double>::infinity();
+    return 1.0 / (1.0 - packing_term(nu));
+}
+
+double dg0_dnu(double nu) {
+    check_volume_fraction(nu, "dg0_dnu");
+    if (nu >= nu_max || nu == 0.0) return std::numeric_limits<double>::infinity();
+    const double q = packing_term(nu);
+    const double g = 1.0 / (1.0 - q);
+    return g0_exponent * g * g * q / nu;
+}
+
+std::unique_ptr<Closure> make_closure(const Scene& scene) {
+    const auto& sets = closure_sets();
+    const auto it = sets.find(scene.continuum.closure);
+    if (it == sets.end()) throw_unknown("closure", scene.continuum.closure, sets);
+    return std::make_unique<JenkinsRichmanClosure>(it->second(), make_cooling_model(scene));
+}
+
+std::vector<std::string> closure_set_names() { return keys_of(closure_sets()); }
+
+} // namespace continuum
+} // namespace granshock

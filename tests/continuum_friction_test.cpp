@@ -74,8 +74,12 @@ TEST(ContinuumFriction, PublishedValuesSpeedDependentRestitution) {
                     b.e_eff, b.loss, b.theta_over_T, b.sticking);
         EXPECT_NEAR(b.theta_over_T, 0.32, 0.02);
         EXPECT_NEAR(b.sticking, 0.77, 0.03);
-        if (T >= 0.25) EXPECT_NEAR(b.e_eff, 0.60, 0.02);
-        if (T <= 0.1) EXPECT_GT(b.e_eff, c.e_eff + 0.02); // softer impacts: e -> 1
+        if (T >= 0.25) {
+            EXPECT_NEAR(b.e_eff, 0.60, 0.02);
+        }
+        if (T <= 0.1) {
+            EXPECT_GT(b.e_eff, c.e_eff + 0.02); // softer impacts: e -> 1
+        }
     }
     EXPECT_NEAR(walton_pair_balance(moon, speed_restitution(0.9), 1e4).loss, c.loss, 1e-7);
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <stdexcept>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -56,6 +57,10 @@ int main(int argc, char** argv) {
         std::size_t pos = 0;
         while ((pos = msg.find('\n', pos)) != std::string::npos) { msg.replace(pos, 1, "\ngranshock: error: "); pos += 18; }
         std::fprintf(stderr, "granshock: error: %s\n", msg.c_str());
+        return 2;
+    } catch (const std::invalid_argument& e) {
+        // Engines reject settings they cannot honour with invalid_argument naming the key: bad input.
+        std::fprintf(stderr, "granshock: error: %s\n", e.what());
         return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "granshock: failed: %s\n", e.what());

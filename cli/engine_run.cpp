@@ -1,0 +1,53 @@
+#include "cli/engine_run.hpp"
+
+#include <mpi.h>
+
+#include <fmt/format.h>
+
+#include "cli/progress.hpp"
+#include "shock/output_file.hpp"
+#include "shock/profile_io.hpp"
+
+namespace granshock::cli {
+
+namespace {
+int mpi_rank() {
+    int initialized = 0, finalized = 0;
+    MPI_Initialized(&initialized);
+    MPI_Finalized(&finalized);
+    if (!initialized || finalized) return 0;
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    return rank;
+}
+} // namespace
+
+void print_stats(const Profile& p) {
+    std::size_t w = 0;
+    for (const auto& [k, v] : p.stats) w = std::max(w, k.size());
+    for (const auto& [k, v] : p.stats_text) w = std::max(w, k.size());
+    fmt::print("statistics ({}):\n", p.engine);
+    for (const auto& [k, v] : p.stats_text) fmt::print("  {:<{}}  {}\n", k, w, v);
+    for (const auto& [k, v] : p.stats) fmt::print("  {:<{}}  {:.6g}\n", k, w, v);
+}
+
+int run_engine(const std::string& label, const SceneArgs& args, const CommonOutput& out, const Engine& engine,
+               const std::function<void(RunControl&)>& configure) {
+    const Scene scene = load_scene(args.scene, args.overrides());
+    check_output_path(out.output, out.force); // before hours of work, not after
+    ProgressBar bar(label + " " + scene.name, out.quiet);
+    RunControl rc = bar.control();
+    if (configure) configure(rc);
+    Profile p = engine(scene, rc);
+    bar.update(1.0);
+    if (p.scene.empty()) p.scene = effective_toml(scene);
+    if (p.scene_source.empty()) p.scene_source = scene.source;
+    if (p.granshock_version.empty()) p.granshock_version = GRANSHOCK_VERSION;
+    if (mpi_rank() != 0) return 0; // replicas were merged onto rank 0, which writes
+    write_profile(p, out.output, out.force);
+    print_stats(p);
+    fmt::print("wrote {}\n", out.output);
+    return 0;
+}
+
+} // namespace granshock::cli

@@ -1,0 +1,23 @@
+#pragma once
+// What `granshock md` and `granshock continuum` share: read the scene, refuse a bad output path before
+// any work is done, run the engine with a progress bar, stamp the profile with the scene and version,
+// write it atomically (rank 0 only under MPI), and print the run's statistics block.
+#include <functional>
+#include <string>
+
+#include "cli/commands.hpp"
+#include "shock/profile.hpp"
+#include "shock/run_control.hpp"
+#include "shock/scene.hpp"
+
+namespace granshock::cli {
+
+using Engine = std::function<Profile(const Scene&, const RunControl&)>;
+
+int run_engine(const std::string& label, const SceneArgs& args, const CommonOutput& out, const Engine& engine,
+               const std::function<void(RunControl&)>& configure = {});
+
+// Print a profile's /stats as an aligned block (the statistics every run ends with).
+void print_stats(const Profile& p);
+
+} // namespace granshock::cli

@@ -3,6 +3,9 @@ file(GLOB VALIDATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
 # An area with no sources yet is an interface library, so the rest still configures.
 if(VALIDATION_SOURCES)
   add_library(granshock_validation STATIC ${VALIDATION_SOURCES})
+  # The report's page is drawn by this script (overridable by $GRANSHOCK_REPORT_SCRIPT).
+  target_compile_definitions(granshock_validation PRIVATE
+    GRANSHOCK_REPORT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/report/make_report.py")
   set(vis PUBLIC)
 else()
   add_library(granshock_validation INTERFACE)

@@ -1,0 +1,247 @@
+// The report end to end: synthetic MD-like and continuum-like profile files for both friction groups,
+// write_report, then metrics.json (keys, numbers against the diagnostics and metrics computed directly,
+// NaN as null) and index.html (self-contained, embedded PNG images, written atomically); a failing
+// script is an exception carrying its stderr and leaves no index.html; an existing report is not
+// replaced without force.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "shock/errors.hpp"
+#include "shock/profile_io.hpp"
+#include "synthetic_shock.hpp"
+#include "validation/metrics.hpp"
+#include "validation/report.hpp"
+
+using namespace granshock;
+using namespace granshock::validation;
+using granshock::testing::ToyShock;
+using granshock::testing::make_toy_profile;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+    const fs::path d = fs::path(::testing::TempDir()) / "granshock_report_test" / name;
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+std::size_t count(const std::string& hay, const std::string& needle) {
+    std::size_t n = 0;
+    for (std::size_t pos = hay.find(needle); pos != std::string::npos; pos = hay.find(needle, pos + 1)) ++n;
+    return n;
+}
+
+// Four files: MD-like (noisy, with errors) and continuum-like (10% denser, slightly faster front), for the
+// frictionless and the frictional scene (friction: slower, cooler shock).
+std::vector<ReportInput> make_inputs(const fs::path& dir) {
+    std::vector<ReportInput> in;
+    for (const bool friction : {false, true}) {
+        for (const bool md : {true, false}) {
+            ToyShock t;
+            t.scene_name = friction ? "shock-frictional" : "shock-frictionless";
+            t.ballistic = true;
+            t.md_like = md;
+            t.seed = friction ? 21 : 12;
+            t.U = friction ? 6.5 : 8.0;
+            t.T_behind = friction ? 2.5 : 4.0;
+            if (!md) { t.U *= 1.05; t.nu_scale = 1.1; }
+            const Profile p = make_toy_profile(t);
+            const std::string name = std::string(md ? "md" : "continuum") + (friction ? "-frictional" : "-frictionless");
+            const std::string path = (dir / (name + ".h5")).string();
+            write_profile(p, path, true);
+            ReportInput r;
+            r.path = path;
+            r.label = std::string(md ? "MD" : "continuum") + (friction ? ", frictional" : ", frictionless");
+            r.role = md ? "md" : "continuum";
+            r.friction_group = friction ? "frictional" : "frictionless";
+            in.push_back(r);
+        }
+    }
+    return in;
+}
+
+TEST(ValidationReport, WritesMetricsAndASelfContainedPage) {
+    const fs::path dir = fresh_dir("full");
+    const auto inputs = make_inputs(dir);
+    const fs::path out = dir / "report";
+    ReportOptions opt;
+    opt.benchmark = nlohmann::json::array({{{"label", "continuum, 400 cells"}, {"wall_seconds", 35.0}, {"E_nu", 0.1}, {"E_T", 0.05}},
+                                           {{"label", "continuum, 800 cells"}, {"wall_seconds", 80.0}, {"E_nu", 0.07}, {"E_T", 0.04}}});
+    const ReportResult r = write_report(inputs, out.string(), opt);
+    EXPECT_EQ(r.comparisons, 4u); // MD vs continuum in each group, and each engine across the groups
+    EXPECT_TRUE(r.warnings.empty());
+
+    // ---- metrics.json
+    ASSERT_TRUE(fs::exists(out / "metrics.json"));
+    const nlohmann::json m = nlohmann::json::parse(slurp(out / "metrics.json"));
+    for (const char* key : {"format", "granshock_version", "title", "definitions", "inputs", "groups", "comparisons",
+                            "warnings", "profile_phases", "benchmark"})
+        EXPECT_TRUE(m.contains(key)) << key;
+    ASSERT_EQ(m["inputs"].size(), 4u);
+    ASSERT_EQ(m["comparisons"].size(), 4u);
+    EXPECT_EQ(m["groups"], nlohmann::json::array({"frictionless", "frictional"}));
+    EXPECT_GE(m["profile_phases"].size(), 4u);
+    for (const char* key : {"E_nu", "E_T", "front", "mach", "impact_phase", "max_dev"})
+        EXPECT_TRUE(m["definitions"].contains(key)) << key;
+
+    // Every input's diagnostics are those of its file, computed here directly.
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+        const auto& j = m["inputs"][i];
+        EXPECT_EQ(j["label"], inputs[i].label);
+        EXPECT_EQ(j["role"], inputs[i].role);
+        const Profile p = read_profile(inputs[i].path);
+        const shock::ShockDiagnostics d = shock::diagnose(p);
+        const auto& sc = j["diagnostics"]["scalars"];
+        for (const auto& [name, e] : scalar_diagnostics(d)) {
+            ASSERT_TRUE(sc.contains(name)) << name;
+            if (std::isfinite(e.value)) EXPECT_DOUBLE_EQ(sc[name]["value"].get<double>(), e.value) << name;
+            else EXPECT_TRUE(sc[name]["value"].is_null()) << name;
+            if (std::isfinite(e.err)) EXPECT_DOUBLE_EQ(sc[name]["err"].get<double>(), e.err) << name;
+            else EXPECT_TRUE(sc[name]["err"].is_null()) << name; // NaN is written as null
+        }
+        EXPECT_TRUE(std::isfinite(d.impact_phase.value));
+        EXPECT_GE(j["diagnostics"]["front"]["points"].get<int>(), 3);
+        EXPECT_EQ(j["diagnostics"]["front"]["height"].size(), d.front.height.size());
+        EXPECT_EQ(j["stats"].size(), p.stats.size());
+        if (inputs[i].role == "continuum") EXPECT_TRUE(sc["impact_phase"]["err"].is_null()); // no error bars in
+        else EXPECT_TRUE(sc["impact_phase"]["err"].is_number());
+    }
+
+    // The comparisons: the expected pairs, and their numbers as compare_profiles gives them.
+    struct Want { const char* kind; std::size_t a, b; SceneMatch match; };
+    const Want want[] = {{"md_vs_continuum", 1, 0, SceneMatch::physical},
+                         {"md_vs_continuum", 3, 2, SceneMatch::physical},
+                         {"friction", 2, 0, SceneMatch::except_collisions},
+                         {"friction", 3, 1, SceneMatch::except_collisions}};
+    for (std::size_t c = 0; c < 4; ++c) {
+        const auto& j = m["comparisons"][c];
+        EXPECT_EQ(j["kind"], want[c].kind);
+        EXPECT_EQ(j["a"].get<std::size_t>(), want[c].a);
+        EXPECT_EQ(j["b"].get<std::size_t>(), want[c].b);
+        CompareOptions co;
+        co.match = want[c].match;
+        const Comparison cmp = compare_profiles(read_profile(inputs[want[c].a].path), read_profile(inputs[want[c].b].path), co);
+        ASSERT_EQ(j["per_phase"]["E_nu"].size(), cmp.E_nu.size());
+        for (std::size_t k = 0; k < cmp.E_nu.size(); ++k) {
+            EXPECT_DOUBLE_EQ(j["per_phase"]["E_nu"][k].get<double>(), cmp.E_nu[k]);
+            EXPECT_DOUBLE_EQ(j["per_phase"]["E_T"][k].get<double>(), cmp.E_T[k]);
+        }
+        EXPECT_DOUBLE_EQ(j["summary"]["E_nu_mean"].get<double>(), cmp.E_nu_mean);
+        EXPECT_EQ(j["diagnostics"].size(), cmp.diagnostics.size());
+    }
+    // The constructed difference: the continuum-like files are 10% denser than the MD-like ones.
+    for (std::size_t c = 0; c < 2; ++c) {
+        EXPECT_NEAR(m["comparisons"][c]["summary"]["E_nu_mean"].get<double>(), 0.10, 0.02);
+        EXPECT_TRUE(m["comparisons"][c]["summary"]["max_dev"].is_number()); // MD errors: deviations exist
+    }
+
+    // ---- index.html
+    ASSERT_TRUE(fs::exists(out / "index.html"));
+    const std::string page = slurp(out / "index.html");
+    EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+    EXPECT_NE(page.find("</html>"), std::string::npos);
+    EXPECT_EQ(count(page, "src=\"data:image/png;base64,"), 7u); // 2 profile figures, maps, pressure, front, metrics, benchmark
+    EXPECT_EQ(count(page, "src=\"http"), 0u);                   // nothing external
+    for (const auto& i : inputs) EXPECT_NE(page.find(i.label), std::string::npos) << i.label;
+    for (const char* s : {"Shock diagnostics", "Comparison metrics", "Run statistics", "Collision rates", "Run cost",
+                          "Mach number", "Run time against error"})
+        EXPECT_NE(page.find(s), std::string::npos) << s;
+    // The first image decodes to a PNG (base64 of the PNG signature starts with iVBORw0KGgo).
+    const std::size_t img = page.find("base64,");
+    EXPECT_EQ(page.substr(img + 7, 11), "iVBORw0KGgo");
+    for (const auto& e : fs::directory_iterator(out)) {
+        const std::string n = e.path().filename().string();
+        EXPECT_TRUE(n == "index.html" || n == "metrics.json" || n == "figures") << "left over: " << n;
+    }
+    EXPECT_TRUE(fs::exists(out / "figures" / "spacetime.png"));
+
+    // ---- an existing report is kept unless forced
+    EXPECT_THROW(write_report(inputs, out.string(), opt), InputError);
+    EXPECT_TRUE(fs::exists(out / "index.html"));
+}
+
+TEST(ValidationReport, FailingScriptIsAnExceptionWithItsStderrAndLeavesNoPage) {
+    const fs::path dir = fresh_dir("failing");
+    auto inputs = make_inputs(dir);
+    inputs.resize(2);
+    const fs::path out = dir / "report";
+    fs::create_directories(out);
+    std::ofstream(out / "index.html") << "<html>an old, complete-looking page</html>";
+    const fs::path script = dir / "broken.py";
+    std::ofstream(script) << "import sys\nopen(sys.argv[1] + '/index.html.partial', 'w').write('half')\n"
+                             "sys.stderr.write('deliberate failure: figure 3 broke\\n')\nsys.exit(3)\n";
+    ReportOptions opt;
+    opt.force = true;
+    opt.script = script.string();
+    try {
+        write_report(inputs, out.string(), opt);
+        FAIL() << "expected an exception";
+    } catch (const InputError&) {
+        FAIL() << "a script failure is not an input error";
+    } catch (const std::runtime_error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("deliberate failure: figure 3 broke"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("exit code 3"), std::string::npos) << msg;
+    }
+    EXPECT_FALSE(fs::exists(out / "index.html")); // the old page is gone, no new one claims to be complete
+    EXPECT_TRUE(fs::exists(out / "metrics.json"));
+    EXPECT_FALSE(fs::exists(out / ".make_report.stderr"));
+}
+
+TEST(ValidationReport, BadInputsAreInputErrorsAndTouchNothing) {
+    const fs::path dir = fresh_dir("bad");
+    auto inputs = make_inputs(dir);
+    const fs::path out = dir / "report";
+    ReportOptions opt;
+    std::vector<ReportInput> bad = inputs;
+    bad[1].path = (dir / "missing.h5").string();
+    EXPECT_THROW(write_report(bad, out.string(), opt), InputError);
+    EXPECT_FALSE(fs::exists(out / "metrics.json"));
+    bad = inputs;
+    bad[1].role = "experiment";
+    EXPECT_THROW(report_metrics(bad, opt), InputError);
+    bad = inputs;
+    bad[1].label = bad[0].label;
+    EXPECT_THROW(report_metrics(bad, opt), InputError);
+    EXPECT_THROW(report_metrics({}, opt), InputError);
+    opt.script = (dir / "no-such-script.py").string();
+    EXPECT_THROW(write_report(inputs, out.string(), opt), InputError);
+}
+
+TEST(ValidationReport, DefaultsAndUncomparablePairs) {
+    const fs::path dir = fresh_dir("defaults");
+    auto inputs = make_inputs(dir);
+    // Labels, roles and groups left empty are taken from the files.
+    for (auto& i : inputs) { i.label.clear(); i.role.clear(); i.friction_group.clear(); }
+    ReportOptions opt;
+    nlohmann::ordered_json m = report_metrics(inputs, opt);
+    EXPECT_EQ(m["inputs"][0]["label"], "MD, frictionless");
+    EXPECT_EQ(m["inputs"][3]["label"], "continuum, frictional");
+    EXPECT_EQ(m["inputs"][2]["friction_group"], "frictional");
+    EXPECT_EQ(m["comparisons"].size(), 4u);
+    // A continuum file of another drive in the same group: its comparison is skipped with a warning.
+    ToyShock t;
+    t.overrides = {{"drive.gamma", "2.5"}};
+    const std::string other = (dir / "other.h5").string();
+    write_profile(make_toy_profile(t), other, true);
+    inputs.push_back(ReportInput{other, "continuum, Gamma 2.5", "continuum", "frictionless"});
+    m = report_metrics(inputs, opt);
+    ASSERT_EQ(m["warnings"].size(), 2u); // against the frictionless MD, and across groups against the frictional continuum
+    EXPECT_NE(m["warnings"][0].get<std::string>().find("drive.gamma"), std::string::npos);
+    EXPECT_EQ(m["comparisons"].size(), 4u);
+}
+
+} // namespace

@@ -1,0 +1,379 @@
+// The report: diagnostics and metrics of every input into metrics.json, then the page by the python
+// script. The C++ side computes every number; the script only draws and lays out what it reads.
+#include "validation/report.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "shock/errors.hpp"
+#include "shock/output_file.hpp"
+#include "shock/profile_io.hpp"
+#include "shock/scene.hpp"
+#include "validation/metrics.hpp"
+
+extern char** environ;
+
+namespace granshock::validation {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+// NaN and infinities become null: JSON has no such numbers, and the script reads null as NaN.
+json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json nums(const std::vector<double>& v) {
+    json a = json::array();
+    for (double x : v) a.push_back(num(x));
+    return a;
+}
+json estimate(const shock::Estimate& e) { return json{{"value", num(e.value)}, {"err", num(e.err)}}; }
+
+struct Loaded {
+    ReportInput in;
+    Profile profile;
+    Scene scene;
+    shock::ShockDiagnostics diag;
+};
+
+json diagnostics_json(const shock::ShockDiagnostics& d, const Profile& p) {
+    json j;
+    j["frequency"] = num(d.frequency);
+    j["error_method"] = d.error_method;
+    j["front_definition"] = d.front_definition;
+    json imp;
+    imp["found"] = d.impact.found;
+    imp["phase"] = estimate(d.impact_phase);
+    imp["pressure_max"] = num(d.impact.pressure_max);
+    imp["flight_begin"] = num(d.impact.flight_begin);
+    imp["flight_end"] = num(d.impact.flight_end);
+    imp["note"] = d.impact.note;
+    j["impact"] = imp;
+    json sc;
+    for (const auto& [name, e] : scalar_diagnostics(d)) sc[name] = estimate(e);
+    j["scalars"] = sc;
+    j["front_speed_lab_fit_se"] = num(d.front_speed_lab_fit_se);
+    j["front_speed_plate_fit_se"] = num(d.front_speed_plate_fit_se);
+    const shock::FrontTrack& f = d.front;
+    j["front"] = json{{"points", f.index.size()},
+                      {"phase", nums(f.phase)},
+                      {"time", nums(f.time)},
+                      {"height", nums(f.height)},
+                      {"height_err", nums(f.height_err)},
+                      {"height_above_plate", nums(f.height_above_plate)},
+                      {"strength", nums(f.strength)},
+                      {"layer_top", nums(f.layer_top)},
+                      {"nu_ahead", nums(f.nu_ahead)},
+                      {"T_ahead", nums(f.T_ahead)},
+                      {"w_ahead_plate", nums(f.w_ahead_plate)},
+                      {"sound_speed_ahead", nums(f.sound_speed_ahead)},
+                      {"mach", nums(f.mach)},
+                      {"stop_reason", f.stop_reason}};
+    j["layer"] = json{{"phase", nums(p.phase)},
+                      {"z_cm", nums(d.z_cm)},
+                      {"z_cm_err", nums(d.z_cm_err)},
+                      {"spread", nums(d.spread)},
+                      {"spread_err", nums(d.spread_err)}};
+    j["notes"] = d.notes;
+    return j;
+}
+
+json comparison_json(const Comparison& c, const std::string& kind, const std::string& group, std::size_t ia,
+                     std::size_t ib, const std::vector<Loaded>& in) {
+    json j;
+    j["kind"] = kind;
+    j["group"] = group;
+    j["a"] = ia;
+    j["b"] = ib;
+    j["a_label"] = in[ia].in.label;
+    j["b_label"] = in[ib].in.label;
+    j["title"] = fmt::format("{} against {}", in[ia].in.label, in[ib].in.label);
+    j["resampled_z"] = c.resampled_z;
+    j["resampled_phase"] = c.resampled_phase;
+    j["z_lo"] = num(c.z_lo);
+    j["z_hi"] = num(c.z_hi);
+    j["bins_compared"] = c.bins_compared;
+    j["statistical"] = c.statistical;
+    j["notes"] = c.notes;
+    j["summary"] = json{{"E_nu_mean", num(c.E_nu_mean)},       {"E_nu_max", num(c.E_nu_max)},
+                        {"E_T_mean", num(c.E_T_mean)},         {"E_T_max", num(c.E_T_max)},
+                        {"max_dev", num(c.max_dev)},           {"max_dev_field", c.max_dev_field},
+                        {"max_dev_phase", num(c.max_dev_phase)}, {"max_dev_z", num(c.max_dev_z)}};
+    j["per_phase"] = json{{"phase", nums(c.phase)},
+                          {"E_nu", nums(c.E_nu)},
+                          {"E_T", nums(c.E_T)},
+                          {"dropped_weight_T", nums(c.dropped_weight_T)},
+                          {"max_dev_nu", nums(c.max_dev_nu)},
+                          {"max_dev_nu_z", nums(c.max_dev_nu_z)},
+                          {"max_dev_T", nums(c.max_dev_T)},
+                          {"max_dev_T_z", nums(c.max_dev_T_z)},
+                          {"dz_cm", nums(c.dz_cm)},
+                          {"dspread", nums(c.dspread)}};
+    json d = json::array();
+    for (const auto& x : c.diagnostics)
+        d.push_back(json{{"name", x.name}, {"a", num(x.a)}, {"a_err", num(x.a_err)}, {"b", num(x.b)},
+                         {"b_err", num(x.b_err)}, {"diff", num(x.diff)}, {"err", num(x.err)}});
+    j["diagnostics"] = d;
+    return j;
+}
+
+// Phases of the profile panels: around the impact of the reference input (the first MD input, else the
+// first input), where the shock is; evenly spread over the cycle when there is no impact.
+std::vector<double> default_phases(const std::vector<Loaded>& in) {
+    const Loaded* ref = &in.front();
+    for (const auto& x : in) if (x.in.role == "md") { ref = &x; break; }
+    std::vector<double> out;
+    const double imp = ref->diag.impact_phase.value;
+    const std::vector<double> offsets = std::isfinite(imp) ? std::vector<double>{-0.05, 0.0, 0.05, 0.1, 0.2, 0.4}
+                                                           : std::vector<double>{0.0, 1 / 6.0, 2 / 6.0, 3 / 6.0, 4 / 6.0, 5 / 6.0};
+    const std::vector<double>& grid = ref->profile.phase;
+    for (double o : offsets) {
+        double x = (std::isfinite(imp) ? imp : 0.0) + o;
+        x -= std::floor(x);
+        // Snap to the reference's grid (the panels show stored phases, not interpolated ones): the first
+        // stored phase at or after x, so that "impact + 0" shows the fresh shock, not the falling layer.
+        if (grid.empty()) continue;
+        std::size_t best = 0;
+        double bd = HUGE_VAL;
+        for (std::size_t k = 0; k < grid.size(); ++k) {
+            double dist = grid[k] - x;
+            dist -= std::floor(dist);
+            if (dist > 1.0 - 1e-9) dist = 0.0; // x on a grid phase, up to rounding
+            if (dist < bd) { bd = dist; best = k; }
+        }
+        const double g = grid[best];
+        if (std::find(out.begin(), out.end(), g) == out.end()) out.push_back(g);
+    }
+    return out;
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::ostringstream s;
+    s << f.rdbuf();
+    return s.str();
+}
+
+} // namespace
+
+std::string report_script_path(const ReportOptions& opt) {
+    std::string path = opt.script;
+    if (path.empty()) {
+        if (const char* env = std::getenv("GRANSHOCK_REPORT_SCRIPT"); env && *env) path = env;
+    }
+#ifdef GRANSHOCK_REPORT_SCRIPT
+    if (path.empty()) path = GRANSHOCK_REPORT_SCRIPT;
+#endif
+    if (path.empty()) throw InputError("the report script is unknown: set GRANSHOCK_REPORT_SCRIPT to make_report.py");
+    if (!fs::is_regular_file(path))
+        throw InputError(fmt::format("the report script {} does not exist (set GRANSHOCK_REPORT_SCRIPT to "
+                                     "validation/report/make_report.py)",
+                                     path));
+    return path;
+}
+
+json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions& opt) {
+    if (inputs.empty()) throw InputError("report: no input files");
+    std::vector<Loaded> in;
+    for (const auto& x : inputs) {
+        Loaded l;
+        l.in = x;
+        l.profile = read_profile(x.path);
+        l.scene = parse_scene(l.profile.scene, x.path + " (its scene)");
+        if (l.in.role.empty()) l.in.role = l.profile.engine;
+        if (l.in.role != "md" && l.in.role != "continuum")
+            throw InputError(fmt::format("report: {} has role '{}', allowed: md, continuum", x.path, l.in.role));
+        if (l.in.friction_group.empty()) l.in.friction_group = l.scene.frictionless() ? "frictionless" : "frictional";
+        if (l.in.label.empty()) l.in.label = fmt::format("{}, {}", l.in.role == "md" ? "MD" : "continuum", l.in.friction_group);
+        for (const auto& o : in)
+            if (o.in.label == l.in.label)
+                throw InputError(fmt::format("report: two inputs have the label '{}' ({} and {})", l.in.label, o.in.path, x.path));
+        l.diag = shock::diagnose(l.profile, opt.diagnostics);
+        in.push_back(std::move(l));
+    }
+
+    json doc;
+    doc["format"] = "granshock-report-metrics";
+    doc["format_version"] = 1;
+    doc["granshock_version"] = GRANSHOCK_VERSION;
+    doc["title"] = opt.title;
+    const auto& d0 = in.front().diag;
+    doc["definitions"] = json{
+        {"impact_phase", fmt::format("first upward crossing of {:g} x the cycle maximum of the plate pressure after the "
+                                     "flight (the longest circular run of fine phases below {:g} x the maximum), "
+                                     "interpolated linearly between fine phases",
+                                     opt.diagnostics.impact_fraction, opt.diagnostics.flight_fraction)},
+        {"front", d0.front_definition},
+        {"front_speed", "least squares of front height against time t = ft/f over the tracked phases; lab frame (z) "
+                        "and plate frame (z - z_plate)"},
+        {"mach", "mean over the tracked phases of (U_plate - w_ahead_plate) / c(nu_ahead, T_ahead), "
+                 "c^2 = T [1 + 4G + 4 nu G' + (2/3)(1 + 4G)^2], G = nu g0(nu)"},
+        {"peak_T", fmt::format("largest T over all phases and bins inside the layer (nu >= {:g}, below the height "
+                                "holding {:g} of the mass)",
+                                opt.diagnostics.nu_layer, opt.diagnostics.top_mass_fraction)},
+        {"z_cm", "sum nu z / sum nu per phase; spread = sqrt(<z^2> - <z>^2)"},
+        {"errors", "standard errors; see each input's error_method"},
+        {"E_nu", "int |nu_A - nu_B| dz / int nu_B dz per phase, B = the reference (MD, or the frictionless input)"},
+        {"E_T", "int nu_B |T_A - T_B| dz / int nu_B T_B dz per phase (bins with non-finite T drop out)"},
+        {"max_dev", "largest |x_A - x_B| / sqrt(err_A^2 + err_B^2) over bins with a positive combined error, x = nu, T"},
+    };
+
+    json ins = json::array();
+    for (const auto& l : in) {
+        const Profile& p = l.profile;
+        json j;
+        j["label"] = l.in.label;
+        j["role"] = l.in.role;
+        j["friction_group"] = l.in.friction_group;
+        j["path"] = fs::absolute(l.in.path).string();
+        j["engine"] = p.engine;
+        j["granshock_version"] = p.granshock_version;
+        j["scene_name"] = l.scene.name;
+        j["scene"] = p.scene;
+        j["frictionless"] = l.scene.frictionless();
+        j["grains"] = l.scene.grains;
+        j["depth"] = num(l.scene.depth());
+        j["gamma"] = num(l.scene.drive.gamma);
+        j["fstar"] = num(l.scene.drive.fstar);
+        j["amplitude"] = num(l.scene.drive.amplitude);
+        j["frequency"] = num(l.scene.drive.frequency);
+        j["phases"] = p.P();
+        j["bins"] = p.Z();
+        j["bin_width"] = num(p.bin_width());
+        json st;
+        for (const auto& [k, v] : p.stats) st[k] = num(v);
+        j["stats"] = st;
+        json stt;
+        for (const auto& [k, v] : p.stats_text) stt[k] = v;
+        j["stats_text"] = stt;
+        j["diagnostics"] = diagnostics_json(l.diag, p);
+        ins.push_back(j);
+    }
+    doc["inputs"] = ins;
+
+    // Friction groups in the order they first appear.
+    std::vector<std::string> groups;
+    for (const auto& l : in)
+        if (std::find(groups.begin(), groups.end(), l.in.friction_group) == groups.end()) groups.push_back(l.in.friction_group);
+    doc["groups"] = groups;
+
+    json comps = json::array();
+    json warnings = json::array();
+    CompareOptions copt;
+    copt.diagnostics = opt.diagnostics;
+    auto run = [&](std::size_t ia, std::size_t ib, SceneMatch m, const std::string& kind, const std::string& group) {
+        copt.match = m;
+        try {
+            const Comparison c = compare_profiles(in[ia].profile, in[ib].profile, in[ia].diag, in[ib].diag, copt);
+            comps.push_back(comparison_json(c, kind, group, ia, ib, in));
+        } catch (const InputError& e) {
+            warnings.push_back(fmt::format("{} against {} not compared: {}", in[ia].in.label, in[ib].in.label, e.what()));
+        }
+    };
+    // MD against continuum within each group (continuum = A, MD = the reference B).
+    for (const auto& g : groups)
+        for (std::size_t ib = 0; ib < in.size(); ++ib)
+            for (std::size_t ia = 0; ia < in.size(); ++ia)
+                if (in[ib].in.friction_group == g && in[ia].in.friction_group == g && in[ib].in.role == "md" &&
+                    in[ia].in.role == "continuum")
+                    run(ia, ib, SceneMatch::physical, "md_vs_continuum", g);
+    // Between groups for each engine: the later group (A) against the earlier one (B).
+    for (const char* role : {"md", "continuum"})
+        for (std::size_t gi = 0; gi < groups.size(); ++gi)
+            for (std::size_t gj = gi + 1; gj < groups.size(); ++gj)
+                for (std::size_t ib = 0; ib < in.size(); ++ib)
+                    for (std::size_t ia = 0; ia < in.size(); ++ia)
+                        if (in[ib].in.role == role && in[ia].in.role == role && in[ib].in.friction_group == groups[gi] &&
+                            in[ia].in.friction_group == groups[gj])
+                            run(ia, ib, SceneMatch::except_collisions, "friction", role);
+    doc["comparisons"] = comps;
+    doc["warnings"] = warnings;
+    doc["profile_phases"] = nums(opt.profile_phases.empty() ? default_phases(in) : opt.profile_phases);
+    if (!opt.benchmark.is_null()) doc["benchmark"] = opt.benchmark;
+    return doc;
+}
+
+ReportResult write_report(const std::vector<ReportInput>& inputs, const std::string& dir, const ReportOptions& opt) {
+    const std::string script = report_script_path(opt);
+    const fs::path d(dir);
+    const fs::path index = d / "index.html", metrics = d / "metrics.json";
+    if (!opt.force && (fs::exists(index) || fs::exists(metrics)))
+        throw InputError(fmt::format("{} already holds a report (use --force to replace it)", dir));
+    // Everything is computed before anything is touched: bad inputs leave an old report as it was.
+    const json doc = report_metrics(inputs, opt);
+    std::error_code ec;
+    fs::create_directories(d, ec);
+    if (ec || !fs::is_directory(d)) throw InputError(fmt::format("cannot create the report directory {}: {}", dir, ec.message()));
+    fs::remove(index, ec); // no stale page may survive a failed run
+
+    {
+        AtomicOutput out(metrics.string(), true);
+        std::ofstream f(out.temp_path());
+        f << doc.dump(1) << '\n';
+        f.close();
+        if (!f) throw std::runtime_error(fmt::format("cannot write {}", metrics.string()));
+        out.commit();
+    }
+
+    // The script, with its stderr captured in a file: any failure is an exception carrying it.
+    const fs::path errfile = d / ".make_report.stderr";
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, errfile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    std::vector<std::string> args = {opt.python, script, d.string()};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    // The child's environment: ours, with matplotlib's non-interactive backend.
+    std::vector<std::string> envs;
+    for (char** e = environ; e && *e; ++e)
+        if (std::strncmp(*e, "MPLBACKEND=", 11) != 0) envs.emplace_back(*e);
+    envs.emplace_back("MPLBACKEND=Agg");
+    std::vector<char*> envp;
+    for (auto& e : envs) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, opt.python.c_str(), &fa, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        fs::remove(errfile, ec);
+        throw std::runtime_error(fmt::format("cannot run {}: {}", opt.python, std::strerror(rc)));
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR) throw std::runtime_error(fmt::format("waiting for the report script: {}", std::strerror(errno)));
+    }
+    const std::string err = read_text(errfile);
+    fs::remove(errfile, ec);
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok || !fs::exists(index)) {
+        fs::remove(index, ec);
+        const std::string how = WIFEXITED(status) ? fmt::format("exit code {}", WEXITSTATUS(status))
+                                                  : fmt::format("signal {}", WIFSIGNALED(status) ? WTERMSIG(status) : -1);
+        throw std::runtime_error(fmt::format("the report script {} failed ({}){}{}", script, ok ? "no index.html" : how,
+                                             err.empty() ? "" : ":\n", err));
+    }
+    ReportResult r;
+    r.index_html = index.string();
+    r.metrics_json = metrics.string();
+    r.comparisons = doc["comparisons"].size();
+    for (const auto& w : doc["warnings"]) r.warnings.push_back(w.get<std::string>());
+    return r;
+}
+
+} // namespace granshock::validation

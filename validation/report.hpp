@@ -1,0 +1,54 @@
+#pragma once
+// The side-by-side report of `granshock run` and `granshock compare`: every shock diagnostic of every
+// input, every comparison metric (MD against continuum within each friction group; between friction
+// groups for each engine), written to DIR/metrics.json (every number of the report; NaN as null), then
+// DIR/index.html by validation/report/make_report.py (matplotlib figures embedded as base64 PNG, opens
+// from disk; the figures are also left in DIR/figures/).
+//
+// Atomicity: metrics.json is written to a temporary name and renamed; an existing index.html is removed
+// before anything is written, and the script writes index.html under a temporary name and renames it
+// last. A failed run therefore never leaves an index.html that looks complete.
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "shock/diagnostics.hpp"
+
+namespace granshock::validation {
+
+struct ReportInput {
+    std::string path;           // profile file (HDF5, shock/profile_io.hpp)
+    std::string label;          // e.g. "MD, frictionless"; empty: "<role>, <group>"
+    std::string role;           // "md" or "continuum"; empty: the file's engine attribute
+    std::string friction_group; // e.g. "frictionless"; empty: "frictionless" or "frictional" from its scene
+};
+
+struct ReportOptions {
+    bool force = false;                   // replace a report already in DIR
+    std::string title = "granshock: granular shocks, MD and continuum";
+    std::string python = "/usr/bin/python3"; // Debian's python, which has matplotlib, numpy and h5py
+    std::string script;                   // empty: $GRANSHOCK_REPORT_SCRIPT, else the source tree's copy
+    std::vector<double> profile_phases;   // phases of the nu(z), T(z) panels; empty: chosen around the impact
+    shock::DiagnosticOptions diagnostics;
+    nlohmann::json benchmark;             // optional: array of {label, wall_seconds, E_nu, E_T} (run cost vs error)
+};
+
+struct ReportResult {
+    std::string index_html, metrics_json;
+    std::size_t comparisons = 0;
+    std::vector<std::string> warnings;    // comparisons skipped, and why (also in metrics.json and the page)
+};
+
+// Builds the metrics document alone (no files written; used by write_report, and testable without python).
+// Throws InputError for unreadable inputs, an unknown role, duplicate labels or an empty input list.
+nlohmann::ordered_json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions& opt);
+
+// Writes DIR/metrics.json and DIR/index.html. Throws InputError for bad inputs or a DIR that already holds
+// a report without opt.force; std::runtime_error (with the script's stderr) if the script fails.
+ReportResult write_report(const std::vector<ReportInput>& inputs, const std::string& dir, const ReportOptions& opt);
+
+// The script that write_report runs (after the override rules above); throws InputError if it is missing.
+std::string report_script_path(const ReportOptions& opt);
+
+} // namespace granshock::validation

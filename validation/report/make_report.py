@@ -1,0 +1,599 @@
+#!/usr/bin/python3
+"""granshock report page.
+
+Usage: /usr/bin/python3 make_report.py DIR
+
+Reads DIR/metrics.json (written by validation/report.cpp: every number of the report, NaN as null) and
+the profile files it names (HDF5, read with h5py), and writes DIR/index.html: one self-contained page
+(figures embedded as base64 PNG, no external files, opens from disk). The figures are also saved as
+DIR/figures/*.png. The page is written under a temporary name and renamed into place last, so a failed
+run never leaves an index.html that looks complete. Any failure ends with a traceback on stderr and a
+non-zero exit code, which the C++ caller turns into an exception.
+
+This script computes nothing that is reported as a number: diagnostics and metrics come from
+metrics.json. It only draws the profiles (which it reads from the files) and lays out the tables.
+"""
+import base64
+import html
+import io
+import json
+import math
+import os
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import h5py  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
+
+# Volume fraction below which a bin holds too little material for its temperature to mean much; such
+# bins are left out of the temperature panels (and stated in the captions).
+NU_T_MASK = 0.01
+
+UNITS = {
+    "impact_phase": "ft",
+    "front_speed_lab": "√(gσ)",
+    "front_speed_plate": "√(gσ)",
+    "front_w_ahead_plate": "√(gσ)",
+    "front_sound_speed_ahead": "√(gσ)",
+    "mach": "1",
+    "peak_T": "gσ",
+    "peak_T_z": "σ",
+    "peak_T_phase": "ft",
+    "z_cm_mean": "σ",
+    "z_cm_max": "σ",
+    "z_cm_min": "σ",
+    "spread_mean": "σ",
+    "spread_max": "σ",
+    "spread_min": "σ",
+}
+NAMES = {
+    "impact_phase": "impact phase",
+    "front_speed_lab": "front speed, lab frame",
+    "front_speed_plate": "front speed, plate frame",
+    "front_w_ahead_plate": "velocity of the material ahead (plate frame)",
+    "front_sound_speed_ahead": "sound speed ahead of the front",
+    "mach": "Mach number",
+    "peak_T": "peak temperature (in the layer)",
+    "peak_T_z": "height of the peak temperature",
+    "peak_T_phase": "phase of the peak temperature",
+    "z_cm_mean": "centre of mass, cycle mean",
+    "z_cm_max": "centre of mass, highest",
+    "z_cm_min": "centre of mass, lowest",
+    "spread_mean": "layer spread, cycle mean",
+    "spread_max": "layer spread, largest",
+    "spread_min": "layer spread, smallest",
+}
+
+
+def arr(x):
+    """JSON list (null = NaN) to a float array."""
+    return np.array([np.nan if v is None else v for v in (x or [])], dtype=float)
+
+
+def load_profile(path):
+    out = {}
+    with h5py.File(path, "r") as f:
+        for name in ("phase", "z", "nu", "T", "w", "nu_err", "T_err", "phase_fine", "plate_pressure",
+                     "plate_pressure_err", "z_cm", "z_cm_err"):
+            if name in f and f[name].size > 0:
+                out[name] = np.asarray(f[name][...], dtype=float)
+    for need in ("phase", "z", "nu", "T"):
+        if need not in out:
+            raise RuntimeError(f"{path}: the profile file has no /{need}")
+    return out
+
+
+def fmt_pm(v, e=None, digits=5):
+    """value ± error, the error to two significant digits and the value to the same decimal place."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    if e is None or not math.isfinite(e) or e <= 0:
+        return f"{v:.{digits}g}"
+    exp = math.floor(math.log10(e)) - 1
+    dec = -exp
+    if dec < 0 or dec > 8:
+        return f"{v:.{digits}g} ± {e:.2g}"
+    return f"{v:.{dec}f} ± {e:.{dec}f}"
+
+
+def fmt_num(v, digits=4):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if v != 0 and (abs(v) >= 1e6 or abs(v) < 1e-3):
+        return f"{v:.{digits - 1}e}"
+    return f"{v:.{digits}g}"
+
+
+def esc(s):
+    return html.escape(str(s))
+
+
+class Page:
+    def __init__(self, outdir):
+        self.outdir = outdir
+        self.parts = []
+        self.figdir = os.path.join(outdir, "figures")
+        os.makedirs(self.figdir, exist_ok=True)
+
+    def h(self, level, text, anchor=None):
+        a = f' id="{esc(anchor)}"' if anchor else ""
+        self.parts.append(f"<h{level}{a}>{esc(text)}</h{level}>")
+
+    def p(self, text, cls=None):
+        c = f' class="{cls}"' if cls else ""
+        self.parts.append(f"<p{c}>{esc(text)}</p>")
+
+    def raw(self, s):
+        self.parts.append(s)
+
+    def figure(self, fig, name, caption):
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=100)
+        fig.savefig(os.path.join(self.figdir, name + ".png"), dpi=100)
+        plt.close(fig)
+        data = base64.b64encode(buf.getvalue()).decode("ascii")
+        self.parts.append(f'<figure><img alt="{esc(name)}" src="data:image/png;base64,{data}">'
+                          f"<figcaption>{esc(caption)}</figcaption></figure>")
+
+    def table(self, header, rows, cls="num"):
+        self.parts.append(table_html(header, rows, cls))
+
+
+def table_html(header, rows, cls="num"):
+    out = [f'<table class="{cls}"><thead><tr>']
+    out += [f"<th>{esc(h)}</th>" for h in header]
+    out.append("</tr></thead><tbody>")
+    for r in rows:
+        out.append("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>")
+    out.append("</tbody></table>")
+    return "".join(out)
+
+
+CSS = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1250px; color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; margin-top: 2em; }
+table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 3px 8px; vertical-align: top; }
+th { background: #f0f0f0; }
+table.num td { text-align: right; } table.num td:first-child { text-align: left; }
+figure { margin: 1em 0; } figure img { max-width: 100%; }
+figcaption { font-size: 0.9em; color: #444; max-width: 1100px; }
+.warn { background: #fff3cd; border: 1px solid #e0c060; padding: 0.5em 1em; }
+.note { color: #555; font-size: 0.9em; }
+details { margin: 0.5em 0 1em; } summary { cursor: pointer; font-weight: 600; }
+code { background: #f4f4f4; padding: 0 3px; }
+"""
+
+
+def log_axis_if_wide(ax):
+    """Log scale when the data span more than a decade, with plain-number tick labels."""
+    ys = []
+    for line in ax.get_lines():
+        y = np.asarray(line.get_ydata(), dtype=float)
+        ys.append(y[np.isfinite(y) & (y > 0)])
+    ys = np.concatenate(ys) if ys else np.array([])
+    if ys.size and ys.max() > 10 * ys.min():
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
+
+
+def nearest_index(grid, x):
+    d = np.abs(((grid - x + 0.5) % 1.0) - 0.5)
+    return int(np.argmin(d))
+
+
+def mass_height(nu, z, fraction):
+    m = np.nan_to_num(np.clip(nu, 0, None))
+    c = np.cumsum(m)
+    if c[-1] <= 0:
+        return np.nan
+    return float(z[min(np.searchsorted(c, fraction * c[-1]), len(z) - 1)])
+
+
+def plate_z(inp, phase):
+    return inp["amplitude"] * (1.0 - np.cos(2.0 * np.pi * np.asarray(phase)))
+
+
+def main(outdir):
+    with open(os.path.join(outdir, "metrics.json"), encoding="utf-8") as f:
+        M = json.load(f)
+    inputs = M["inputs"]
+    groups = M["groups"]
+    comps = M["comparisons"]
+    profs = [load_profile(inp["path"]) for inp in inputs]
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, inp in enumerate(inputs):
+        inp["_colour"] = colours[i % len(colours)]
+    phases = [x for x in arr(M.get("profile_phases")) if math.isfinite(x)]
+
+    # Heights worth showing: up to where 99.5% of the material lies at any phase, plus a margin.
+    ztop = 0.0
+    for pr in profs:
+        for k in range(pr["nu"].shape[0]):
+            h = mass_height(pr["nu"][k], pr["z"], 0.995)
+            if math.isfinite(h):
+                ztop = max(ztop, h)
+    ztop = ztop + 4.0 if ztop > 0 else float(max(pr["z"][-1] for pr in profs))
+
+    page = Page(outdir)
+    page.raw(f"<h1>{esc(M.get('title', 'granshock report'))}</h1>")
+    page.p(f"granshock {M.get('granshock_version', '?')}; {len(inputs)} profile files, {len(comps)} comparisons. "
+           "Reduced units: grain diameter σ, grain mass m, gravity g; time √(σ/g). Phase ft ∈ [0, 1), "
+           "ft = 0 with the plate at its lowest point; heights z of grain centres above the plate's lowest "
+           "position. MD values carry one standard error.", "note")
+    if M.get("warnings"):
+        page.raw('<div class="warn"><b>Warnings</b><ul>' +
+                 "".join(f"<li>{esc(w)}</li>" for w in M["warnings"]) + "</ul></div>")
+
+    # ---- inputs
+    page.h(2, "Inputs", "inputs")
+    page.table(["label", "role", "friction group", "scene", "Γ", "f*", "N", "phases × bins", "file"],
+               [[i["label"], i["role"], i["friction_group"], i["scene_name"], fmt_num(i["gamma"]), fmt_num(i["fstar"]),
+                 i["grains"], f"{i['phases']} × {i['bins']} (Δz = {fmt_num(i['bin_width'])} σ)", i["path"]]
+                for i in inputs], cls="")
+
+    # ---- profiles at selected phases
+    def members(g):
+        return [j for j, inp in enumerate(inputs) if inp["friction_group"] == g]
+
+    def draw(ax, j, k, field):
+        inp, pr = inputs[j], profs[j]
+        z = pr["z"]
+        y = pr[field][k].copy()
+        e = pr.get(field + "_err")
+        e = e[k].copy() if e is not None else None
+        if field == "T":
+            keep = np.nan_to_num(pr["nu"][k]) >= NU_T_MASK
+            y[~keep] = np.nan
+            if e is not None:
+                e[~keep] = np.nan
+        c = inp["_colour"]
+        if inp["role"] == "md":
+            ax.errorbar(z, y, yerr=e, fmt="o", ms=2.5, lw=0.8, elinewidth=0.7, capsize=0, color=c,
+                        label=inp["label"])
+        else:
+            ax.plot(z, y, "-", lw=1.6, color=c, label=inp["label"])
+        fr = inp["diagnostics"]["front"]
+        fph = arr(fr["phase"])
+        hit = np.where(np.abs(((fph - pr["phase"][k] + 0.5) % 1.0) - 0.5) < 1e-9)[0]
+        if hit.size:
+            ax.axvline(arr(fr["height"])[hit[0]], color=c, ls="--", lw=0.9)
+
+    for field, ylabel, fname in (("nu", "volume fraction ν", "profiles_nu"), ("T", "temperature T (gσ)", "profiles_T")):
+        if not phases:
+            break
+        nr, nc = len(phases), len(groups)
+        fig, axes = plt.subplots(nr, nc, figsize=(6.0 * nc, 2.3 * nr + 0.6), squeeze=False, sharex=True)
+        for r, ph in enumerate(phases):
+            for cidx, g in enumerate(groups):
+                ax = axes[r][cidx]
+                shown = []
+                for j in members(g):
+                    k = nearest_index(profs[j]["phase"], ph)
+                    shown.append(profs[j]["phase"][k])
+                    draw(ax, j, k, field)
+                ax.set_xlim(0, ztop)
+                if field == "T":
+                    log_axis_if_wide(ax)
+                label = ", ".join(sorted({f"{x:.3f}" for x in shown}))
+                ax.set_title(f"{g}: ft = {label}", fontsize=10)
+                if cidx == 0:
+                    ax.set_ylabel(ylabel)
+                if r == nr - 1:
+                    ax.set_xlabel("height z (σ)")
+                if r == 0:
+                    ax.legend(fontsize=8, loc="upper right")
+                ax.grid(alpha=0.3)
+        fig.suptitle(f"{'Volume fraction' if field == 'nu' else 'Granular temperature'} against height at "
+                     "selected phases", fontsize=12)
+        fig.tight_layout()
+        cap = ("Rows: phases around the impact of the reference input; columns: friction groups. MD: points "
+               "with one-standard-error bars; continuum: lines. Dashed vertical lines: the shock front found "
+               "at that phase.")
+        if field == "T":
+            cap += f" Bins with ν < {NU_T_MASK} are not shown (too little material for a temperature)."
+        page.h(2, "Density profiles" if field == "nu" else "Temperature profiles", fname)
+        page.figure(fig, fname, cap)
+
+    # ---- space-time maps
+    page.h(2, "Space-time maps", "maps")
+    n = len(inputs)
+    fig, axes = plt.subplots(n, 2, figsize=(12.5, 3.2 * n + 0.6), squeeze=False)
+    for j, (inp, pr) in enumerate(zip(inputs, profs)):
+        ph, z = pr["phase"], pr["z"]
+        dph = 1.0 / len(ph) if len(ph) > 1 else 1.0
+        pe = np.concatenate([ph - 0.5 * dph, [ph[-1] + 0.5 * dph]])
+        dz = z[1] - z[0] if len(z) > 1 else 1.0
+        ze = np.concatenate([z - 0.5 * dz, [z[-1] + 0.5 * dz]])
+        nu = np.ma.masked_invalid(pr["nu"])
+        T = np.where(np.nan_to_num(pr["nu"]) >= NU_T_MASK, pr["T"], np.nan)
+        T = np.ma.masked_where(~np.isfinite(T) | (T <= 0), T)
+        fr = inp["diagnostics"]["front"]
+        imp = inp["diagnostics"]["impact"]["phase"]["value"]
+        for c, (data, title, cb, kw) in enumerate((
+                (nu, "volume fraction ν", "ν", dict(cmap="viridis", vmin=0.0, vmax=max(0.05, float(np.nanmax(pr["nu"]))))),
+                (T, "temperature T (gσ)", "T (gσ)", dict(cmap="inferno",
+                                                        norm=LogNorm(vmin=max(float(T.min()), 1e-3 * float(T.max())),
+                                                                     vmax=float(T.max())) if T.count() else None)))):
+            ax = axes[j][c]
+            m = ax.pcolormesh(pe, ze, data.T, shading="flat", **kw)
+            fig.colorbar(m, ax=ax, label=cb, pad=0.01)
+            fine = np.linspace(pe[0], pe[-1], 400)
+            ax.plot(fine, plate_z(inp, fine), color="w", lw=1.2, label="plate surface")
+            if fr["points"]:
+                ax.plot(arr(fr["phase"]), arr(fr["height"]), "^", ms=5, mfc="red", mec="white", mew=0.8,
+                        label="shock front")
+            if imp is not None:
+                ax.axvline(imp, color="c", ls=":", lw=1.2, label="impact")
+            ax.set_ylim(0, ztop)
+            ax.set_xlim(pe[0], pe[-1])
+            ax.set_title(f"{inp['label']}: {title}", fontsize=10)
+            ax.set_xlabel("phase ft")
+            ax.set_ylabel("height z (σ)")
+            if j == 0 and c == 0:
+                ax.legend(fontsize=7, loc="upper right", facecolor="0.6")
+    fig.tight_layout()
+    page.figure(fig, "spacetime", "Phase-resolved profiles over one cycle (colour: value in each phase and z bin). "
+                "White line: the plate surface z_p = A[1 − cos 2π ft]; red triangles: the shock front heights used for "
+                f"its speed; dotted line: the impact phase. T is shown only where ν ≥ {NU_T_MASK}.")
+
+    # ---- plate pressure and centre of mass
+    page.h(2, "Plate pressure and centre of mass", "pressure")
+    fig, axes = plt.subplots(len(groups), 2, figsize=(12.5, 3.3 * len(groups) + 0.5), squeeze=False)
+    for r, g in enumerate(groups):
+        axp, axc = axes[r]
+        for j in members(g):
+            inp, pr = inputs[j], profs[j]
+            c = inp["_colour"]
+            if "plate_pressure" in pr and "phase_fine" in pr:
+                x, y = pr["phase_fine"], pr["plate_pressure"]
+                axp.plot(x, y, "-", color=c, lw=1.3, label=inp["label"])
+                if "plate_pressure_err" in pr:
+                    e = pr["plate_pressure_err"]
+                    axp.fill_between(x, y - e, y + e, color=c, alpha=0.25, lw=0)
+            imp = inp["diagnostics"]["impact"]["phase"]["value"]
+            if imp is not None:
+                axp.axvline(imp, color=c, ls=":", lw=1.2)
+            zc = pr.get("z_cm")
+            zce = pr.get("z_cm_err")
+            if zc is None:
+                zc = arr(inp["diagnostics"]["layer"]["z_cm"])
+                zce = arr(inp["diagnostics"]["layer"]["z_cm_err"]) if inp["diagnostics"]["layer"]["z_cm_err"] else None
+            if inp["role"] == "md":
+                axc.errorbar(pr["phase"], zc, yerr=zce, fmt="o", ms=3, color=c, capsize=0, label=inp["label"])
+            else:
+                axc.plot(pr["phase"], zc, "-", color=c, lw=1.5, label=inp["label"])
+        fine = np.linspace(0, 1, 300)
+        if members(g):
+            axc.plot(fine, plate_z(inputs[members(g)[0]], fine), color="0.5", ls="--", lw=1, label="plate surface")
+        axp.set_title(f"{g}: plate pressure (dotted: impact phase)", fontsize=10)
+        axp.set_xlabel("phase ft")
+        axp.set_ylabel("pressure on the plate (mg/σ²)")
+        axc.set_title(f"{g}: centre of mass of the layer", fontsize=10)
+        axc.set_xlabel("phase ft")
+        axc.set_ylabel("z_cm (σ)")
+        for ax in (axp, axc):
+            ax.set_xlim(0, 1)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    page.figure(fig, "pressure_com", "Left: force per area on the plate against phase (MD: band of one standard "
+                "error). Right: the layer's centre-of-mass height as stored in each file (MD with error bars), "
+                "with the plate surface for reference.")
+
+    # ---- shock front
+    page.h(2, "Shock front", "front")
+    fig, axes = plt.subplots(1, 2, figsize=(12.5, 4.0))
+    for inp in inputs:
+        fr = inp["diagnostics"]["front"]
+        if not fr["points"]:
+            continue
+        t = arr(fr["time"])
+        t0 = inp["diagnostics"]["impact"]["phase"]["value"] / inp["frequency"]
+        h = arr(fr["height_above_plate"])
+        he = arr(fr["height_err"])
+        c = inp["_colour"]
+        style = dict(fmt="o", ms=4, capsize=0) if inp["role"] == "md" else dict(fmt="s", ms=4, mfc="none", capsize=0)
+        axes[0].errorbar(t - t0, h, yerr=None if np.all(np.isnan(he)) else he, color=c, label=inp["label"], **style)
+        U = inp["diagnostics"]["scalars"]["front_speed_plate"]["value"]
+        if U is not None and len(t) >= 2:
+            b = np.mean(h) - U * np.mean(t - t0)
+            tt = np.array([0.0, (t - t0).max()])
+            axes[0].plot(tt, b + U * tt, "-", color=c, lw=1, alpha=0.8)
+        axes[1].plot(t - t0, arr(fr["mach"]), "o-" if inp["role"] == "md" else "s--", color=c, ms=4,
+                     label=inp["label"])
+    axes[0].set_xlabel("time since the impact (√(σ/g))")
+    axes[0].set_ylabel("front height above the plate (σ)")
+    axes[0].set_title("Front height (plate frame) and least-squares line", fontsize=10)
+    axes[1].set_xlabel("time since the impact (√(σ/g))")
+    axes[1].set_ylabel("Mach number (U − w_ahead) / c_ahead")
+    axes[1].set_title("Mach number at each tracked phase", fontsize=10)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    page.figure(fig, "front", "The shock front from the impact until it leaves the layer. Left: its height above "
+                "the plate, with the least-squares line whose slope is the plate-frame front speed. Right: the "
+                "Mach number per phase with the fitted speed and the state ahead of the front at that phase.")
+    page.p("Front definition: " + inputs[0]["diagnostics"]["front_definition"] + ".", "note")
+
+    rows = []
+    order = list(inputs[0]["diagnostics"]["scalars"].keys())
+    for name in order:
+        row = [NAMES.get(name, name), UNITS.get(name, "")]
+        for inp in inputs:
+            e = inp["diagnostics"]["scalars"][name]
+            row.append(fmt_pm(e["value"], e["err"]))
+        rows.append(row)
+    rows.append(["front: phases tracked", ""] + [str(i["diagnostics"]["front"]["points"]) for i in inputs])
+    rows.append(["front speed fit error (plate frame)", "√(gσ)"] +
+                [fmt_num(i["diagnostics"]["front_speed_plate_fit_se"]) for i in inputs])
+    rows.append(["peak plate pressure", "mg/σ²"] + [fmt_num(i["diagnostics"]["impact"]["pressure_max"]) for i in inputs])
+    page.h(3, "Shock diagnostics", "diagnostics")
+    page.table(["diagnostic", "unit"] + [i["label"] for i in inputs], rows)
+    items = []
+    for inp in inputs:
+        d = inp["diagnostics"]
+        txt = f"<li><b>{esc(inp['label'])}</b>: front tracking stopped: {esc(d['front']['stop_reason'])}. "
+        txt += f"Errors: {esc(d['error_method'])}."
+        if d["notes"]:
+            txt += " Notes: " + esc("; ".join(d["notes"])) + "."
+        items.append(txt + "</li>")
+    page.raw('<ul class="note">' + "".join(items) + "</ul>")
+
+    # ---- comparisons
+    page.h(2, "Comparison metrics", "metrics")
+    if not comps:
+        page.p("No comparisons: the inputs hold no MD/continuum pair within a friction group and no two groups "
+               "of one engine.", "note")
+    else:
+        page.table(["comparison (A against reference B)", "kind", "mean E_ν", "max E_ν", "mean E_T", "max E_T",
+                    "largest deviation (σ_err)", "where", "grids"],
+                   [[c["title"], c["kind"], fmt_num(c["summary"]["E_nu_mean"]), fmt_num(c["summary"]["E_nu_max"]),
+                     fmt_num(c["summary"]["E_T_mean"]), fmt_num(c["summary"]["E_T_max"]), fmt_num(c["summary"]["max_dev"]),
+                     (f"{c['summary']['max_dev_field']} at ft = {fmt_num(c['summary']['max_dev_phase'])}, "
+                      f"z = {fmt_num(c['summary']['max_dev_z'])}") if c["summary"]["max_dev"] is not None else "—",
+                     ("resampled" if c["resampled_z"] or c["resampled_phase"] else "same") +
+                     f", z ∈ [{fmt_num(c['z_lo'])}, {fmt_num(c['z_hi'])}]"] for c in comps])
+        page.p("E_ν = ∫|ν_A − ν_B| dz / ∫ν_B dz and E_T = ∫ν_B |T_A − T_B| dz / ∫ν_B T_B dz per phase (B: the MD "
+               "input, or the first friction group); deviation = |x_A − x_B| / √(err_A² + err_B²), largest over "
+               "bins, phases and x ∈ {ν, T}.", "note")
+        fig, axes = plt.subplots(1, 3, figsize=(14.5, 4.0))
+        for i, c in enumerate(comps):
+            pp = c["per_phase"]
+            ph = arr(pp["phase"])
+            col = colours[i % len(colours)]
+            ls = "-" if c["kind"] == "md_vs_continuum" else "--"
+            axes[0].plot(ph, arr(pp["E_nu"]), ls, color=col, marker=".", label=c["title"])
+            axes[1].plot(ph, arr(pp["E_T"]), ls, color=col, marker=".", label=c["title"])
+            dn, dt = arr(pp["max_dev_nu"]), arr(pp["max_dev_T"])
+            if np.any(np.isfinite(dn)) or np.any(np.isfinite(dt)):
+                axes[2].semilogy(ph, dn, ls, color=col, marker="o", ms=3)
+                axes[2].semilogy(ph, dt, ls, color=col, marker="x", ms=4, alpha=0.6)
+        axes[0].set_ylabel("E_ν (relative)")
+        axes[0].set_title("Density error per phase", fontsize=10)
+        axes[1].set_ylabel("E_T (relative)")
+        axes[1].set_title("Temperature error per phase (ν_B-weighted)", fontsize=10)
+        axes[2].set_ylabel("largest |A − B| / combined error")
+        axes[2].set_title("Largest local deviation per phase", fontsize=10)
+        for ax in axes:
+            ax.set_xlabel("phase ft")
+            ax.set_xlim(0, 1)
+            ax.grid(alpha=0.3)
+        # One legend for the comparisons, below the panels, so that no curve hides behind it.
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.tight_layout(rect=(0, 0.06 + 0.035 * ((len(comps) + 1) // 2), 1, 1))
+        fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False)
+        page.figure(fig, "metrics", "Comparison metrics against phase: solid lines MD against continuum, dashed "
+                    "lines frictional against frictionless (same engine). Right: the largest deviation over z in "
+                    "units of the combined standard error (only where an input has errors; ν circles, T crosses).")
+        for c in comps:
+            page.h(3, c["title"])
+            if c["notes"]:
+                page.raw('<ul class="note">' + "".join(f"<li>{esc(x)}</li>" for x in c["notes"]) + "</ul>")
+            rows = []
+            for d in c["diagnostics"]:
+                z = (abs(d["diff"]) / d["err"]) if (d["diff"] is not None and d["err"]) else None
+                rows.append([NAMES.get(d["name"], d["name"]), UNITS.get(d["name"], ""), fmt_pm(d["a"], d["a_err"]),
+                             fmt_pm(d["b"], d["b_err"]), fmt_pm(d["diff"], d["err"]), fmt_num(z, 3)])
+            page.table(["diagnostic", "unit", f"A: {c['a_label']}", f"B: {c['b_label']}", "A − B", "|A − B| / err"], rows)
+            pp = c["per_phase"]
+            prow = []
+            for k in range(len(pp["phase"])):
+                prow.append([fmt_num(pp["phase"][k]), fmt_num(pp["E_nu"][k]), fmt_num(pp["E_T"][k]),
+                             fmt_num(pp["max_dev_nu"][k]), fmt_num(pp["max_dev_nu_z"][k]), fmt_num(pp["max_dev_T"][k]),
+                             fmt_num(pp["max_dev_T_z"][k]), fmt_num(pp["dz_cm"][k]), fmt_num(pp["dspread"][k]),
+                             fmt_num(pp["dropped_weight_T"][k])])
+            tab = table_html(["ft", "E_ν", "E_T", "max dev ν", "at z (σ)", "max dev T", "at z (σ)", "Δz_cm (σ)",
+                              "Δspread (σ)", "T weight dropped"], prow)
+            page.raw(f"<details><summary>Per-phase metrics ({len(prow)} phases)</summary>{tab}</details>")
+
+    # ---- optional: run cost against error
+    bench = M.get("benchmark")
+    if isinstance(bench, list) and bench:
+        page.h(2, "Run time against error", "benchmark")
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        for key, mk in (("E_nu", "o"), ("E_T", "s")):
+            xs = [b.get("wall_seconds") for b in bench]
+            ys = [b.get(key) for b in bench]
+            pts = [(x, y, b.get("label", "")) for x, y, b in zip(xs, ys, bench) if x and y]
+            if pts:
+                ax.loglog([p[0] for p in pts], [p[1] for p in pts], mk, label=key)
+                for x, y, lab in pts:
+                    ax.annotate(lab, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("cycle-mean error against the reference")
+        ax.set_title("Run cost against error", fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        page.figure(fig, "benchmark", "Each point one run: its wall time and its cycle-mean E_ν or E_T.")
+        keys = sorted({k for b in bench for k in b})
+        page.table(keys, [[fmt_num(b.get(k)) if not isinstance(b.get(k), str) else b.get(k) for k in keys] for b in bench])
+
+    # ---- run statistics
+    page.h(2, "Run statistics", "stats")
+    cats = [("Collision rates (per grain per cycle)", lambda k: k.startswith("collisions_per_grain")),
+            ("Energy", lambda k: any(s in k for s in ("ke", "energy", "sticking", "dissip"))),
+            ("Run cost", lambda k: any(s in k for s in ("seconds", "events", "collisions", "solver_", "bytes", "cycles",
+                                                        "steps", "ranks", "cells", "blocks")))]
+    allkeys = sorted({k for i in inputs for k in i["stats"]})
+    used = set()
+    for title, pred in cats:
+        keys = [k for k in allkeys if k not in used and pred(k)]
+        used.update(keys)
+        if keys:
+            page.h(3, title)
+            page.table(["quantity"] + [i["label"] for i in inputs],
+                       [[k] + [fmt_num(i["stats"].get(k)) for i in inputs] for k in keys])
+    rest = [k for k in allkeys if k not in used]
+    if rest:
+        page.h(3, "Other run scalars")
+        page.table(["quantity"] + [i["label"] for i in inputs], [[k] + [fmt_num(i["stats"].get(k)) for i in inputs] for k in rest])
+    tkeys = sorted({k for i in inputs for k in i["stats_text"]})
+    if tkeys:
+        page.h(3, "Run settings")
+        page.table(["setting"] + [i["label"] for i in inputs], [[k] + [i["stats_text"].get(k, "—") for i in inputs] for k in tkeys],
+                   cls="")
+
+    # ---- definitions
+    page.h(2, "Definitions", "definitions")
+    page.raw("<dl>" + "".join(f"<dt><code>{esc(k)}</code></dt><dd>{esc(v)}</dd>" for k, v in M["definitions"].items()) + "</dl>")
+    page.p("All numbers on this page are in metrics.json next to it (null where undefined).", "note")
+
+    doc = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+           f"<title>{esc(M.get('title', 'granshock report'))}</title><style>{CSS}</style></head><body>\n"
+           + "\n".join(page.parts) + "\n</body></html>\n")
+    fd, tmp = tempfile.mkstemp(prefix=".index.html.", dir=outdir)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(doc)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, os.path.join(outdir, "index.html"))
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.stderr.write("usage: make_report.py DIR (DIR holds metrics.json)\n")
+        sys.exit(2)
+    main(sys.argv[1])

@@ -1,15 +1,13 @@
-// granshock continuum: simulate a scene with the 1D Jenkins-Richman continuum solver and write its profile file.
-#include <fmt/format.h>
-
+// granshock continuum: solve a scene with the 1D Jenkins-Richman continuum and write its profile file.
 #include "cli/commands.hpp"
-#include "cli/progress.hpp"
-#include "shock/output_file.hpp"
-#include "shock/scene.hpp"
+#include "cli/engine_run.hpp"
+#include "continuum/solver.hpp"
 
 namespace granshock::cli {
 
 Runner add_continuum_command(CLI::App& app) {
-    auto* cmd = app.add_subcommand("continuum", "Solve a scene with the 1D Jenkins-Richman continuum and write its profile file");
+    auto* cmd = app.add_subcommand("continuum", "Solve a scene with the 1D Jenkins-Richman continuum and write its "
+                                                "profile file (same phases and z bins as the MD)");
     auto a = std::make_shared<SceneArgs>();
     auto o = std::make_shared<CommonOutput>();
     add_scene_options(cmd, *a, true);
@@ -17,10 +15,7 @@ Runner add_continuum_command(CLI::App& app) {
     cmd->add_flag("--force", o->force, "Overwrite an existing output file");
     cmd->add_flag("-q,--quiet", o->quiet, "No progress bar");
     return [a, o]() -> int {
-        Scene s = load_scene(a->scene, a->overrides());
-        check_output_path(o->output, o->force);
-        fmt::print(stderr, "granshock continuum: the continuum solver is not built yet (issue 4); nothing written\n");
-        return 1;
+        return run_engine("continuum", *a, *o, [](const Scene& s, const RunControl& rc) { return continuum::solve(s, rc); });
     };
 }
 

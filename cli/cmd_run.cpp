@@ -1,32 +1,129 @@
-// granshock run: the main job. MD and continuum, frictionless and frictional, side by side in a report.
+// granshock run: the main job. Each scene (default: the embedded shock scenes, frictionless and
+// frictional) is run by the MD engine and by the continuum (frictional scenes with each friction model),
+// two jobs at a time, and the results go into one side-by-side report.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "cli/jobs.hpp"
+#include "shock/errors.hpp"
 #include "shock/scene.hpp"
+#include "validation/report.hpp"
 
 namespace granshock::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunArgs {
+    std::vector<std::string> scenes;
+    std::vector<std::string> sets;
+    std::string dir = "granshock-report";
+    bool quick = false, force = false;
+    int jobs = 2;
+};
+
+// The statistics each engine gets in the main job. The continuum is deterministic and settles onto a
+// limit cycle, so it averages few cycles after its transient; the MD needs many cycles for error bars,
+// and its default (the scene's own sampling) is sized so the whole job fits in ten minutes here.
+std::vector<std::string> md_sets(bool quick) {
+    if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=6", "md.blocks=3"};
+    return {};
+}
+std::vector<std::string> continuum_sets(const Scene& s, bool quick) {
+    if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=1", "continuum.cells=150"};
+    return {fmt::format("sampling.transient_cycles={}", std::min(s.sampling.transient_cycles, 10)), "sampling.cycles=2"};
+}
+
+std::string tail(const std::string& path, std::size_t lines) {
+    std::ifstream in(path);
+    std::vector<std::string> all;
+    for (std::string l; std::getline(in, l);) all.push_back(l);
+    std::string out;
+    for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    " + all[i] + "\n";
+    return out;
+}
+
+} // namespace
 
 Runner add_run_command(CLI::App& app) {
     auto* cmd = app.add_subcommand("run", "The main job: run the default shock scenes (or the given ones) by MD and by "
                                           "the continuum and write a side-by-side report");
-    auto scenes = std::make_shared<std::vector<std::string>>();
-    auto dir = std::make_shared<std::string>("granshock-report");
-    auto quick = std::make_shared<bool>(false);
-    auto force = std::make_shared<bool>(false);
-    cmd->add_option("scenes", *scenes, "Scenes (files or embedded names); default: the embedded shock scenes");
-    cmd->add_option("-o,--report", *dir, "Report directory")->capture_default_str();
-    cmd->add_flag("--quick", *quick, "One-minute smoke version");
-    cmd->add_flag("--force", *force, "Overwrite an existing report directory");
-    return [scenes, dir]() -> int {
-        std::vector<std::string> names = *scenes;
-        if (names.empty()) names = embedded_scene_names();
-        for (const auto& n : names) {
-            Scene s = load_scene(n);
-            fmt::print("scene {}: N = {}, Gamma = {}, f* = {}, valid\n", s.name, s.grains, s.drive.gamma, s.drive.fstar);
+    auto a = std::make_shared<RunArgs>();
+    cmd->add_option("scenes", a->scenes, "Scenes (files or embedded names); default: the embedded shock scenes");
+    cmd->add_option("--set", a->sets, "Override a scene key in every scene (repeatable)")->type_name("KEY=VALUE");
+    cmd->add_option("-o,--report", a->dir, "Report directory")->capture_default_str();
+    cmd->add_flag("--quick", a->quick, "One-minute smoke version (few cycles, coarse grid)");
+    cmd->add_flag("--force", a->force, "Replace an existing report directory");
+    cmd->add_option("-j,--jobs", a->jobs, "Engine runs at a time")->capture_default_str()->check(CLI::Range(1, 64));
+    return [a]() -> int {
+        std::vector<std::string> names = a->scenes;
+        if (names.empty()) names = {"shock-frictionless", "shock-frictional"};
+        std::vector<std::pair<std::string, std::string>> user;
+        for (const auto& s : a->sets) user.push_back(parse_override(s));
+
+        if (fs::exists(a->dir) && !a->force)
+            throw InputError(fmt::format("{}: exists; refusing to replace the report (use --force)", a->dir));
+        const fs::path profiles = fs::path(a->dir) / "profiles";
+        // Validate every scene before any work starts: a typo in the second scene must not cost the first run.
+        std::vector<Scene> scenes;
+        for (const auto& n : names) scenes.push_back(load_scene(n, user));
+        fs::create_directories(profiles);
+
+        std::vector<Job> jobs;
+        std::vector<validation::ReportInput> inputs;
+        auto add_job = [&](const std::string& scene_arg, const std::string& engine, const std::string& file,
+                           const std::vector<std::string>& sets, const std::string& label, const std::string& group) {
+            Job j;
+            j.label = label;
+            j.args = {engine, scene_arg, "--quiet", "--force", "-o", (profiles / file).string()};
+            for (const auto& s : a->sets) { j.args.push_back("--set"); j.args.push_back(s); }
+            for (const auto& s : sets) { j.args.push_back("--set"); j.args.push_back(s); }
+            j.log = (profiles / (file + ".log")).string();
+            jobs.push_back(j);
+            inputs.push_back({(profiles / file).string(), label, engine, group});
+        };
+        for (std::size_t i = 0; i < scenes.size(); ++i) {
+            const Scene& s = scenes[i];
+            const std::string group = s.frictionless() ? "frictionless" : "frictional";
+            const std::string base = s.name;
+            add_job(names[i], "md", base + "-md.h5", md_sets(a->quick), fmt::format("MD, {}", s.name), group);
+            std::vector<std::string> models = s.frictionless() ? std::vector<std::string>{"none"}
+                                                               : std::vector<std::string>{"effective-restitution", "two-temperature"};
+            for (const auto& m : models) {
+                auto sets = continuum_sets(s, a->quick);
+                sets.push_back("continuum.friction=" + m);
+                add_job(names[i], "continuum", base + "-continuum-" + m + ".h5", sets,
+                        fmt::format("continuum ({}), {}", m, s.name), group);
+            }
         }
-        fmt::print(stderr, "granshock run: not built yet: the MD engine (issue 3), the continuum solver (issue 4) and "
-                           "the report (issue 5); no report written\n");
-        return 1;
+        // The MD runs are the long ones: start them first so the continuum runs fill the gaps.
+        std::stable_partition(jobs.begin(), jobs.end(), [](const Job& j) { return j.args[0] == "md"; });
+
+        fmt::print("granshock run: {} engine runs, {} at a time; profiles in {}\n", jobs.size(), a->jobs, profiles.string());
+        std::fflush(stdout);
+        bool failed = false;
+        run_jobs(jobs, a->jobs, [&](const Job& j) {
+            fmt::print("  {:<48} {} in {:.1f} s\n", j.label, j.exit_code == 0 ? "done" : "FAILED", j.wall_seconds);
+            if (j.exit_code != 0) {
+                fmt::print("{}", tail(j.log, 5));
+                failed = true;
+            }
+            std::fflush(stdout);
+        });
+        if (failed) throw std::runtime_error(fmt::format("some engine runs failed (logs in {}); no report written",
+                                                         profiles.string()));
+        validation::ReportOptions opt;
+        opt.force = true; // the directory is ours: checked above
+        const auto res = validation::write_report(inputs, a->dir, opt);
+        for (const auto& w : res.warnings) fmt::print("  note: {}\n", w);
+        fmt::print("report: {}\n", fs::absolute(res.index_html).string());
+        fmt::print("metrics: {}\n", fs::absolute(res.metrics_json).string());
+        return 0;
     };
 }
 

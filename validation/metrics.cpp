@@ -283,7 +283,9 @@ Comparison compare_profiles(const Profile& a, const Profile& b, const shock::Sho
                     w_drop += nb * dz;
                 }
             }
-            if (c.statistical) {
+            // Local deviations only inside the layer (nu_B >= 0.01): in the near-empty bins above it the
+            // block error of a handful of grains can round to almost zero and any difference looks infinite.
+            if (c.statistical && std::isfinite(nb) && nb >= 0.01) {
                 const double enu = std::hypot(err_of(A(nu_ea, k, m)), err_of(b.nu_err.empty() ? nan : b.nu_err(k, m)));
                 if (enu > 0 && std::isfinite(na) && std::isfinite(nb)) {
                     const double dev = std::abs(na - nb) / enu;

@@ -229,7 +229,7 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         {"errors", "standard errors; see each input's error_method"},
         {"E_nu", "int |nu_A - nu_B| dz / int nu_B dz per phase, B = the reference (MD, or the frictionless input)"},
         {"E_T", "int nu_B |T_A - T_B| dz / int nu_B T_B dz per phase (bins with non-finite T drop out)"},
-        {"max_dev", "largest |x_A - x_B| / sqrt(err_A^2 + err_B^2) over bins with a positive combined error, x = nu, T"},
+        {"max_dev", "largest |x_A - x_B| / sqrt(err_A^2 + err_B^2) over bins inside the layer (nu_B >= 0.01) with a positive combined error, x = nu, T"},
     };
 
     json ins = json::array();

@@ -1,0 +1,155 @@
+#pragma once
+// The method-of-lines semidiscretisation of the 1D Jenkins-Richman equations (physics.md section 3):
+//
+//   d/dt (n, n w, E, R) + d/dz (n w, n w^2 + P, (E + P) w + q, R w + q_Theta) = (0, n g, n w g, 0) + (0, 0, S_E, S_R)
+//
+// with E = n w^2/2 + (3/2) n T, R = (3/2) n Theta (two-temperature friction only), P = p - eta_b dw/dz,
+// q = -kappa dT/dz, q_Theta = -kappa dTheta/dz, g = g_eff(t) (plate frame), S_E = -gamma (or the
+// closure's collisional exchange with rotation), S_R its rotational counterpart.
+//
+// Space: finite volumes of width dz on [0, L], wall at z' = 0 and lid at z' = L, both impermeable.
+// Inviscid fluxes: limited reconstruction of the primitive variables (n, w, T, Theta, p) - the TVD
+// limiters keep face values between neighbouring cell values, so n > 0, T > 0, p > 0 and nu < nu_max at
+// faces whenever they hold in the cells - and the HLL flux with wave speeds bounded by the cells' sound
+// speeds (Closure::sound_speed2, evaluated through the identical identity from one eval()). The HLL
+// flux is split by donor cell, F = F+(left) + F-(right); each part is scaled by phi = 1 - n_floor/n of its
+// donor's cell average (the density floor; see below). Viscous and heat fluxes: centred differences at
+// faces with harmonic means of the cell coefficients (so a near-vacuum cell couples only as strongly as
+// its own tiny conductivity allows). Walls: mirror ghost cells (w -> -w); mass, energy and rotational
+// energy fluxes through wall and lid are exactly zero, except the inelastic plate's absorbed energy.
+//
+// Density floor: the vacuum above (and, in flight, below) the layer holds n_floor. Only the excess
+// n - n_floor moves or feels gravity: the donor scaling above and the gravity source (n - n_floor) g
+// make the outflow of a cell vanish as its density reaches the floor, so n >= n_floor holds for the
+// ODE itself and for forward Euler under the CFL limit - by construction, conservatively, never by
+// clipping. Its effect in the layer is a relative n_floor/n ~ 1e-6.
+//
+// Admissibility: every right-hand-side evaluation checks n > 0, T > 0, Theta >= 0, nu < nu_max and
+// finiteness in every cell it reads. A violation makes rhs() return false (recoverable: the integrators
+// shorten the step) and is recorded in last_bad_state() for the error message of an unrecoverable
+// failure.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "continuum/closures.hpp"
+#include "continuum/limiters.hpp"
+
+namespace granshock::continuum {
+
+struct Primitive {
+    double n = 0, w = 0, T = 0, Theta = 0;
+};
+
+struct SchemeSetup {
+    int cells = 0;
+    double length = 0;                     // wall-to-lid distance L
+    double n_floor = 0;                    // number-density floor (= 6/pi * volume-fraction floor)
+    bool inelastic_wall = false;           // plate absorbs Closure::wall_absorption (else adiabatic)
+    SlopeLimiter limiter = nullptr;
+    std::function<double(double)> gravity; // g_eff(t), plate frame; acceleration along +z
+};
+
+// Where a right-hand side found an inadmissible state.
+struct BadState {
+    bool found = false;
+    int cell = -1;
+    double t = 0;
+    double U[4] = {0, 0, 0, 0};
+    std::string what;
+};
+
+// Adds a cell-averaged source (per unit volume and time) to cell i at time t; used by the
+// manufactured-solution tests. out has dof() entries, already holding the physical sources.
+using ExtraSource = std::function<void(double t, int cell, double* out)>;
+
+class Semidiscretization {
+public:
+    static constexpr int stencil_width = 2; // cells each side a cell's right-hand side depends on
+
+    Semidiscretization(const Closure& closure, SchemeSetup setup);
+
+    int cells() const { return M_; }
+    int dof() const { return dof_; }
+    int size() const { return M_ * dof_; }
+    double dz() const { return dz_; }
+    double length() const { return L_; }
+    double n_floor() const { return n_floor_; }
+    bool has_rotation() const { return dof_ == 4; }
+    const Closure& closure() const { return closure_; }
+    // Half bandwidth of the Jacobian in the cell-major unknown ordering.
+    int half_bandwidth() const { return stencil_width * dof_ + dof_ - 1; }
+    double gravity(double t) const { return gravity_(t); }
+
+    // Right-hand side of cells [i0, i1) (i1 - i0 >= 2). Ug holds the conserved values of cells
+    // [i0 - 2, i1 + 2), cell-major; slots outside [0, cells) are overwritten with the wall/lid mirror
+    // states. dUdt receives cells [i0, i1). Deterministic and independent of the partition: a face's
+    // flux is the same function of the same values whichever side computes it (so parallel = serial).
+    // Returns false (dUdt unspecified) if a state it reads is inadmissible.
+    bool rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt) const;
+
+    // The whole grid (serial use).
+    bool rhs(double t, const double* U, double* dUdt) const;
+
+    // The implicit integrators' unknowns V = (n, n w, (3/2) n T [, (3/2) n Theta]): the conserved vector
+    // with the kinetic energy taken out of E. The ODE dV/dt = (dn, dm, dE - w dm + w^2/2 dn [, dR]) is
+    // the same semidiscrete system (a pointwise change of unknowns, not of the PDE: fluxes stay
+    // conservative and shocks move at the right speed), but T > 0 becomes the component bound
+    // V_2 > 0 that CVODE's constraints and PETSc's domain check enforce, and the error control
+    // measures the thermal energy itself instead of a small difference of large kinetic energies.
+    void to_internal(const double* U, double* V, int ncells) const;
+    void to_conserved(const double* V, double* U, int ncells) const;
+    bool rhs_internal(double t, const double* V, double* dVdt) const;
+    // As rhs_ghosted, in the internal unknowns; Vg holds cells [i0 - 2, i1 + 2) (ghost slots ignored).
+    bool rhs_internal_ghosted(double t, const double* Vg, int i0, int i1, double* dVdt) const;
+
+    // Step limit of the state of the most recent successful rhs() (a free by-product; same definition).
+    double last_stable_dt() const { return last_dt_limit_; }
+    // Explicit step limit at CFL number 1: min over cells of dz/(|w| + c), dz^2/(2 D) with D the largest
+    // diffusivity (eta_b/n, kappa/(3n/2)), and the cooling/exchange time (3/2) n T / |S_E|.
+    double stable_dt(const double* U) const;
+
+    // Normal stress on the plate, P = p - eta_b dw/dz at the wall: the wall face's momentum flux of the
+    // scheme (so the plate's impulse balances the layer's momentum exactly). Reads cells 0 and 1.
+    double wall_stress(const double* U) const;
+
+    Primitive primitive(const double* U, int i) const;
+    // Total mass per area, sum n_i dz.
+    double mass(const double* U) const;
+    // First inadmissible state found by the most recent failing rhs()/stable_dt()/check().
+    const BadState& last_bad_state() const { return bad_; }
+    // Checks all cells; false (and last_bad_state set) on the first inadmissible one.
+    bool check(double t, const double* U) const;
+    // "cell 12 (z' = 2.6): n = ..., nu = ..., w = ..., T = ..." for error messages.
+    std::string describe_cell(const double* U, int i) const;
+    std::string describe(const BadState& b) const;
+
+    void set_extra_source(ExtraSource s) { extra_ = std::move(s); }
+
+private:
+    static constexpr int kPrim = 5; // reconstructed primitives per cell: n, w, T, Theta, p
+    bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt) const;
+    bool prepare(double t, double* Ug, int i0, int nloc) const;
+    void face_total(int f, int i0, double* F) const;
+    bool to_primitive(const double* u, int cell, double t, Primitive& q) const;
+    void face_flux(const Primitive& L, const Primitive& R, double pL, double pR, double c, double phiL, double phiR,
+                   double* F) const;
+    double phi(double n) const { return n > n_floor_ ? 1.0 - n_floor_ / n : 0.0; }
+
+    const Closure& closure_;
+    int M_, dof_;
+    double L_, dz_, n_floor_;
+    bool inelastic_;
+    SlopeLimiter limiter_;
+    std::function<double(double)> gravity_;
+    ExtraSource extra_;
+
+    // Scratch, sized for the largest range seen (rhs is not re-entrant).
+    bool sound_speed_identity_ = false; // closure's c^2 equals (dp/dn)_T + (dp/dT)_n 2p/(3n^2)
+    mutable std::vector<double> ug_, pad_, q_, slope_, flux_, etab_, kappa_, phi_, csound_;
+    mutable double last_dt_limit_ = 0;
+    mutable std::vector<Coefficients> coef_;
+    mutable BadState bad_;
+};
+
+} // namespace granshock::continuum

@@ -1,0 +1,347 @@
+// The PETSc backend: TS with adaptive BDF2 (TSBDF) on a 1D DMDA (dof 3 or 4, stencil width 2, ghosted
+// boundaries that the scheme fills with mirror states). Newton (SNES) with a Jacobian by finite
+// differences over the DMDA's coloring (5 dof colours: one right-hand side per colour), solved by a
+// direct LU factorisation (MUMPS), which works unchanged on one rank or many and gives the same answer
+// to round-off - so `mpiexec -n 2` reproduces the serial run. The right-hand side of a rank's cells is
+// the same arithmetic as in serial (fv_scheme.hpp); only reductions (norms) change order.
+// Options: the TS has the prefix "continuum_", so e.g. -continuum_ts_bdf_order 3 or
+// -continuum_ts_adapt_monitor reach it from the command line.
+// An inadmissible state makes the right-hand side NaN on its rank; the global norm is NaN on every
+// rank, the Newton solve fails collectively and TS retries with a smaller step.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <petscdmda.h>
+#include <petscts.h>
+
+#include <fmt/format.h>
+
+#include "continuum/integrator.hpp"
+#include "continuum/petsc_session.hpp"
+
+namespace granshock::continuum {
+
+namespace {
+
+void pcheck(PetscErrorCode ierr, const char* what) {
+    if (!ierr) return;
+    const char* text = nullptr;
+    PetscErrorMessage(ierr, &text, nullptr);
+    throw std::runtime_error(fmt::format("PETSc: {} failed (error {}: {})", what, static_cast<int>(ierr), text ? text : "?"));
+}
+
+class PetscTsBdf final : public TimeIntegrator {
+public:
+    PetscTsBdf(const Semidiscretization& sd, const IntegratorSetup& s) : sd_(sd) {
+        ensure_petsc();
+        if (static_cast<int>(s.U0.size()) != sd.size())
+            throw std::invalid_argument("petsc integrator: initial state has the wrong size");
+        try {
+            build(s);
+        } catch (...) {
+            release();
+            throw;
+        }
+    }
+    ~PetscTsBdf() override { release(); }
+
+    std::string description() const override {
+        PetscMPIInt size = 1;
+        MPI_Comm_size(PETSC_COMM_WORLD, &size);
+        return fmt::format("petsc: TS BDF2 (adaptive) in (n, n w, 3/2 n T), SNES Newton, Jacobian by DMDA coloring ({} colours), "
+                           "LU (MUMPS), {} rank{}", colors_, size, size > 1 ? "s" : "");
+    }
+
+    void step() override {
+        pcheck(TSStep(ts_), "TSStep");
+        TSConvergedReason reason;
+        pcheck(TSGetConvergedReason(ts_, &reason), "TSGetConvergedReason");
+        if (reason < 0)
+            throw std::runtime_error(fmt::format("PETSc TS diverged ({})", TSConvergedReasons[reason]));
+        PetscReal t, tp;
+        pcheck(TSGetTime(ts_, &t), "TSGetTime");
+        pcheck(TSGetPrevTime(ts_, &tp), "TSGetPrevTime");
+        t_ = t;
+        t_prev_ = tp;
+    }
+
+    double time() const override { return t_; }
+    double previous_time() const override { return t_prev_; }
+
+    void interpolate(double t, std::vector<double>& U) const override {
+        const double tt = std::clamp(t, t_prev_, t_);
+        if (tt >= t_) {
+            Vec X;
+            pcheck(TSGetSolution(ts_, &X), "TSGetSolution");
+            pcheck(VecCopy(X, Xi_), "VecCopy");
+        } else {
+            pcheck(TSInterpolate(ts_, tt, Xi_), "TSInterpolate");
+        }
+        gather(Xi_, U);
+    }
+
+    SolverStats stats() const override {
+        PetscInt steps = 0, rej = 0, nl = 0, lin = 0;
+        TSGetStepNumber(ts_, &steps);
+        TSGetStepRejections(ts_, &rej);
+        TSGetSNESIterations(ts_, &nl);
+        TSGetKSPIterations(ts_, &lin);
+        SolverStats st;
+        st.steps = steps;
+        st.rejected_steps = rej;
+        st.rhs_evals = rhs_evals_;
+        st.jac_evals = jac_evals_;
+        st.nonlinear_iters = nl;
+        st.linear_iters = lin;
+        return st;
+    }
+
+private:
+    void build(const IntegratorSetup& s) {
+        const PetscInt M = sd_.cells(), d = sd_.dof();
+        pcheck(DMDACreate1d(PETSC_COMM_WORLD, DM_BOUNDARY_GHOSTED, M, d, Semidiscretization::stencil_width, nullptr, &da_),
+               "DMDACreate1d");
+        pcheck(DMSetUp(da_), "DMSetUp");
+        PetscInt xs, xm, gxs, gxm;
+        pcheck(DMDAGetCorners(da_, &xs, nullptr, nullptr, &xm, nullptr, nullptr), "DMDAGetCorners");
+        pcheck(DMDAGetGhostCorners(da_, &gxs, nullptr, nullptr, &gxm, nullptr, nullptr), "DMDAGetGhostCorners");
+        if (gxs != xs - 2 || gxm != xm + 4 || xm < 2)
+            throw std::runtime_error(fmt::format("petsc integrator: unexpected DMDA layout (cells {}..{}, ghosts {}..{})",
+                                                 xs, xs + xm, gxs, gxs + gxm));
+        xs_ = xs;
+        xm_ = xm;
+        pcheck(DMCreateGlobalVector(da_, &X_), "DMCreateGlobalVector");
+        pcheck(VecDuplicate(X_, &Xi_), "VecDuplicate");
+        {
+            PetscScalar* x;
+            pcheck(VecGetArray(X_, &x), "VecGetArray");
+            sd_.to_internal(s.U0.data() + xs * d, x, static_cast<int>(xm));
+            pcheck(VecRestoreArray(X_, &x), "VecRestoreArray");
+        }
+        pcheck(VecScatterCreateToAll(X_, &to_all_, &Xall_), "VecScatterCreateToAll");
+
+        // Jacobian structure and colouring from the DMDA stencil.
+        pcheck(DMSetMatType(da_, MATAIJ), "DMSetMatType");
+        pcheck(DMCreateMatrix(da_, &J_), "DMCreateMatrix");
+        ISColoring iscoloring;
+        pcheck(DMCreateColoring(da_, IS_COLORING_GLOBAL, &iscoloring), "DMCreateColoring");
+        pcheck(MatFDColoringCreate(J_, iscoloring, &fdc_), "MatFDColoringCreate");
+        pcheck(MatFDColoringSetFunction(fdc_, reinterpret_cast<PetscErrorCode (*)(void)>(reinterpret_cast<void (*)(void)>(&PetscTsBdf::fd_function)), this),
+               "MatFDColoringSetFunction");
+        pcheck(MatFDColoringSetFromOptions(fdc_), "MatFDColoringSetFromOptions");
+        pcheck(MatFDColoringSetUp(J_, iscoloring, fdc_), "MatFDColoringSetUp");
+        ISColoringValue ncolors = 0;
+        {
+            PetscInt nc = 0;
+            pcheck(ISColoringGetColors(iscoloring, nullptr, &nc, nullptr), "ISColoringGetColors");
+            ncolors = static_cast<ISColoringValue>(nc);
+        }
+        colors_ = ncolors;
+        pcheck(ISColoringDestroy(&iscoloring), "ISColoringDestroy");
+
+        pcheck(TSCreate(PETSC_COMM_WORLD, &ts_), "TSCreate");
+        pcheck(TSSetApplicationContext(ts_, this), "TSSetApplicationContext");
+        pcheck(TSSetOptionsPrefix(ts_, "continuum_"), "TSSetOptionsPrefix");
+        pcheck(TSSetDM(ts_, da_), "TSSetDM");
+        pcheck(TSSetProblemType(ts_, TS_NONLINEAR), "TSSetProblemType");
+        pcheck(TSSetType(ts_, TSBDF), "TSSetType");
+        pcheck(TSBDFSetOrder(ts_, 2), "TSBDFSetOrder");
+        pcheck(TSSetRHSFunction(ts_, nullptr, &PetscTsBdf::rhs_function, this), "TSSetRHSFunction");
+        pcheck(TSSetRHSJacobian(ts_, J_, J_, &PetscTsBdf::rhs_jacobian, this), "TSSetRHSJacobian");
+        pcheck(TSSetFunctionDomainError(ts_, &PetscTsBdf::domain_check), "TSSetFunctionDomainError");
+        pcheck(TSSetTime(ts_, s.t0), "TSSetTime");
+        const double dt0 = s.dt_max > 0.0 ? std::min(1e-3, 0.01 * s.dt_max) : 1e-3;
+        pcheck(TSSetTimeStep(ts_, dt0), "TSSetTimeStep");
+        pcheck(TSSetMaxTime(ts_, 1e300), "TSSetMaxTime");
+        pcheck(TSSetMaxSteps(ts_, PETSC_MAX_INT - 1), "TSSetMaxSteps");
+        pcheck(TSSetExactFinalTime(ts_, TS_EXACTFINALTIME_INTERPOLATE), "TSSetExactFinalTime");
+        pcheck(VecDuplicate(X_, &atolv_), "VecDuplicate");
+        {
+            PetscScalar* a;
+            pcheck(VecGetArray(atolv_, &a), "VecGetArray");
+            const double v = s.velocity_scale;
+            for (PetscInt i = 0; i < xm; ++i) {
+                a[i * d + 0] = s.atol;
+                a[i * d + 1] = s.atol * v;
+                a[i * d + 2] = s.atol * v * v;
+                if (d == 4) a[i * d + 3] = s.atol * v * v;
+            }
+            pcheck(VecRestoreArray(atolv_, &a), "VecRestoreArray");
+        }
+        pcheck(TSSetTolerances(ts_, PETSC_DECIDE, atolv_, s.rtol, nullptr), "TSSetTolerances");
+        pcheck(TSSetMaxSNESFailures(ts_, -1), "TSSetMaxSNESFailures");
+        pcheck(TSSetMaxStepRejections(ts_, 100), "TSSetMaxStepRejections");
+        TSAdapt adapt;
+        pcheck(TSGetAdapt(ts_, &adapt), "TSGetAdapt");
+        pcheck(TSAdaptSetStepLimits(adapt, s.dt_min > 0 ? s.dt_min : 1e-14,
+                                    s.dt_max > 0 ? s.dt_max : PETSC_DEFAULT), "TSAdaptSetStepLimits");
+        SNES snes;
+        pcheck(TSGetSNES(ts_, &snes), "TSGetSNES");
+        // Newton to a residual reduction of 1e-8: looser solves (1e-4 tried) are cheaper but leave
+        // iterates that depend on the round-off of the parallel LU, and mpiexec -n 2 then differs from
+        // serial by ~1e-9 instead of ~1e-12.
+        pcheck(SNESSetTolerances(snes, PETSC_DEFAULT, 1e-8, PETSC_DEFAULT, 10, PETSC_DEFAULT), "SNESSetTolerances");
+        // Reuse one Jacobian over many Newton iterations and steps (modified Newton, like CVODE): the
+        // colouring costs 5 dof right-hand sides plus an LU, far more than an iteration.
+        // Policy (like CVODE's): a fresh Jacobian every 20 steps, after a rejected step, or when the
+        // last Newton solve needed more than 5 iterations; otherwise the old factorisation is reused
+        // (lag -1), whatever step size it was formed with. The pre-step hook applies it.
+        pcheck(SNESSetLagJacobianPersists(snes, PETSC_TRUE), "SNESSetLagJacobianPersists");
+        pcheck(SNESSetLagPreconditionerPersists(snes, PETSC_TRUE), "SNESSetLagPreconditionerPersists");
+        pcheck(SNESSetLagJacobian(snes, -2), "SNESSetLagJacobian");
+        pcheck(SNESSetLagPreconditioner(snes, -2), "SNESSetLagPreconditioner");
+        pcheck(TSSetPreStage(ts_, &PetscTsBdf::pre_stage), "TSSetPreStage");
+        pcheck(TSSetErrorIfStepFails(ts_, PETSC_FALSE), "TSSetErrorIfStepFails");
+        snes_ = snes;
+        // Full Newton steps: the implicit BDF residual is smooth and the step size control already
+        // guards the nonlinearity; backtracking would only add residual evaluations.
+        SNESLineSearch ls;
+        pcheck(SNESGetLineSearch(snes, &ls), "SNESGetLineSearch");
+        pcheck(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC), "SNESLineSearchSetType");
+        KSP ksp;
+        PC pc;
+        pcheck(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+        pcheck(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
+        pcheck(KSPGetPC(ksp, &pc), "KSPGetPC");
+        pcheck(PCSetType(pc, PCLU), "PCSetType");
+        pcheck(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+        pcheck(TSSetSolution(ts_, X_), "TSSetSolution");
+        pcheck(TSSetFromOptions(ts_), "TSSetFromOptions");
+        pcheck(TSSetUp(ts_), "TSSetUp");
+        t_ = t_prev_ = s.t0;
+    }
+
+    void gather(Vec v, std::vector<double>& U) const {
+        pcheck(VecScatterBegin(to_all_, v, Xall_, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+        pcheck(VecScatterEnd(to_all_, v, Xall_, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+        const PetscScalar* a;
+        pcheck(VecGetArrayRead(Xall_, &a), "VecGetArrayRead");
+        U.resize(static_cast<std::size_t>(sd_.size()));
+        sd_.to_conserved(a, U.data(), sd_.cells());
+        pcheck(VecRestoreArrayRead(Xall_, &a), "VecRestoreArrayRead");
+    }
+
+    PetscErrorCode evaluate(PetscReal t, Vec U, Vec F) {
+        ++rhs_evals_;
+        Vec Ul;
+        PetscCall(DMGetLocalVector(da_, &Ul));
+        PetscCall(DMGlobalToLocalBegin(da_, U, INSERT_VALUES, Ul));
+        PetscCall(DMGlobalToLocalEnd(da_, U, INSERT_VALUES, Ul));
+        PetscScalar* ul;
+        PetscScalar* f;
+        PetscCall(VecGetArray(Ul, &ul));
+        PetscCall(VecGetArray(F, &f));
+        bool ok = false;
+        try {
+            ok = sd_.rhs_internal_ghosted(t, ul, static_cast<int>(xs_), static_cast<int>(xs_ + xm_), f);
+        } catch (...) {
+            ok = false;
+        }
+        if (!ok) std::fill(f, f + xm_ * sd_.dof(), std::numeric_limits<double>::quiet_NaN());
+        PetscCall(VecRestoreArray(F, &f));
+        PetscCall(VecRestoreArray(Ul, &ul));
+        PetscCall(DMRestoreLocalVector(da_, &Ul));
+        return 0;
+    }
+
+    static PetscErrorCode rhs_function(TS, PetscReal t, Vec U, Vec F, void* ctx) {
+        return static_cast<PetscTsBdf*>(ctx)->evaluate(t, U, F);
+    }
+
+    static PetscErrorCode fd_function(void*, Vec U, Vec F, void* ctx) {
+        auto* self = static_cast<PetscTsBdf*>(ctx);
+        return self->evaluate(self->jac_time_, U, F);
+    }
+
+    static PetscErrorCode rhs_jacobian(TS, PetscReal t, Vec U, Mat A, Mat P, void* ctx) {
+        auto* self = static_cast<PetscTsBdf*>(ctx);
+        ++self->jac_evals_;
+        self->jac_time_ = t;
+        PetscCall(MatFDColoringApply(P, self->fdc_, U, self));
+        if (A != P) {
+            PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+            PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+        }
+        return 0;
+    }
+
+    // Before each attempt at a step (retries included): a retry always gets a fresh Jacobian.
+    static PetscErrorCode pre_stage(TS ts, PetscReal) {
+        void* ctx;
+        PetscCall(TSGetApplicationContext(ts, &ctx));
+        auto* self = static_cast<PetscTsBdf*>(ctx);
+        PetscReal t0;
+        PetscInt its = 0;
+        PetscCall(TSGetTime(ts, &t0));
+        PetscCall(SNESGetIterationNumber(self->snes_, &its));
+        const bool retry = self->stage_calls_ > 0 && t0 == self->last_stage_start_;
+        const bool fresh = retry || ++self->steps_since_jac_ >= 20 || its > 5 || self->stage_calls_ == 0;
+        ++self->stage_calls_;
+        self->last_stage_start_ = t0;
+        if (fresh) self->steps_since_jac_ = 0;
+        PetscCall(SNESSetLagJacobian(self->snes_, fresh ? -2 : -1));
+        PetscCall(SNESSetLagPreconditioner(self->snes_, fresh ? -2 : -1));
+        return 0;
+    }
+
+    // Rejects a step whose new state is inadmissible anywhere (collective).
+    static PetscErrorCode domain_check(TS ts, PetscReal t, Vec Y, PetscBool* accept) {
+        void* ctx;
+        PetscCall(TSGetApplicationContext(ts, &ctx));
+        auto* self = static_cast<PetscTsBdf*>(ctx);
+        const PetscScalar* y;
+        PetscCall(VecGetArrayRead(Y, &y));
+        int ok = 1;
+        const int d = self->sd_.dof();
+        for (PetscInt i = 0; i < self->xm_ && ok; ++i) {
+            const double* u = y + i * d;
+            const double n = u[0];
+            ok = std::isfinite(n) && std::isfinite(u[1]) && std::isfinite(u[2]) && n > 0 && u[2] > 0 &&
+                 volume_fraction(n) < nu_max && (d == 3 || u[3] >= 0);
+        }
+        PetscCall(VecRestoreArrayRead(Y, &y));
+        int all = 0;
+        PetscCallMPI(MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, PETSC_COMM_WORLD));
+        *accept = all ? PETSC_TRUE : PETSC_FALSE;
+        return 0;
+    }
+
+    void release() {
+        if (ts_) TSDestroy(&ts_);
+        if (fdc_) MatFDColoringDestroy(&fdc_);
+        if (J_) MatDestroy(&J_);
+        if (to_all_) VecScatterDestroy(&to_all_);
+        if (Xall_) VecDestroy(&Xall_);
+        if (Xi_) VecDestroy(&Xi_);
+        if (X_) VecDestroy(&X_);
+        if (atolv_) VecDestroy(&atolv_);
+        if (da_) DMDestroy(&da_);
+    }
+
+    const Semidiscretization& sd_;
+    DM da_ = nullptr;
+    TS ts_ = nullptr;
+    Vec X_ = nullptr, Xi_ = nullptr, Xall_ = nullptr, atolv_ = nullptr;
+    VecScatter to_all_ = nullptr;
+    Mat J_ = nullptr;
+    MatFDColoring fdc_ = nullptr;
+    PetscInt xs_ = 0, xm_ = 0;
+    int colors_ = 0;
+    double t_ = 0, t_prev_ = 0, jac_time_ = 0;
+    long rhs_evals_ = 0, jac_evals_ = 0;
+    SNES snes_ = nullptr;
+    int steps_since_jac_ = 0;
+    long stage_calls_ = 0;
+    double last_stage_start_ = 0;
+};
+
+} // namespace
+
+std::unique_ptr<TimeIntegrator> make_petsc_integrator(const Semidiscretization& sd, const IntegratorSetup& s) {
+    return std::make_unique<PetscTsBdf>(sd, s);
+}
+
+} // namespace granshock::continuum

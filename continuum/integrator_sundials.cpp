@@ -1,0 +1,228 @@
+// The SUNDIALS backend: CVODE's variable-order, variable-step BDF on the method-of-lines system, with
+// Newton iterations solved by banded LU (SUNBandMatrix + SUNLinSol_Band). The Jacobian is CVODE's banded
+// difference quotient: half bandwidth 3 dof - 1 (a cell's right-hand side reads two cells either side),
+// so one Jacobian costs 2 (3 dof - 1) + 1 right-hand sides, and CVODE reuses it over many steps. This
+// was the fastest of the SUNDIALS options tried (see the benchmark notes in the report of issue 4):
+// the system is small (a few thousand unknowns), so a direct band solve beats Krylov iterations, and
+// NVECTOR_PETSC + SNES would add a parallel layer a 1D problem of this size does not need.
+// Inadmissible states (n <= 0, T <= 0, nu >= nu_max) return a recoverable error, which makes CVODE
+// retry with a smaller step.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <cvode/cvode.h>
+#include <cvode/cvode_proj.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_band.h>
+#include <sunmatrix/sunmatrix_band.h>
+
+#include <fmt/format.h>
+
+#include "continuum/integrator.hpp"
+
+namespace granshock::continuum {
+
+namespace {
+
+class CvodeBdf final : public TimeIntegrator {
+public:
+    CvodeBdf(const Semidiscretization& sd, const IntegratorSetup& s) : sd_(sd) {
+        const sunindextype N = sd.size();
+        if (static_cast<sunindextype>(s.U0.size()) != N)
+            throw std::invalid_argument("sundials integrator: initial state has the wrong size");
+        if (SUNContext_Create(nullptr, &ctx_)) throw std::runtime_error("SUNContext_Create failed");
+        y_ = N_VNew_Serial(N, ctx_);
+        out_ = N_VNew_Serial(N, ctx_);
+        sd.to_internal(s.U0.data(), N_VGetArrayPointer(y_), sd.cells());
+        mass0_ = sd.mass(s.U0.data());
+        rtol_ = s.rtol;
+        atol_ = s.atol;
+        mem_ = CVodeCreate(CV_BDF, ctx_);
+        if (!y_ || !out_ || !mem_) { release(); throw std::runtime_error("CVODE: allocation failed"); }
+        CVodeSetErrHandlerFn(mem_, &CvodeBdf::error_handler, this);
+        check(CVodeInit(mem_, &CvodeBdf::rhs, s.t0, y_), "CVodeInit");
+        check(CVodeSetUserData(mem_, this), "CVodeSetUserData");
+        atolv_ = N_VNew_Serial(N, ctx_);
+        {
+            double* a = N_VGetArrayPointer(atolv_);
+            const int d = sd.dof();
+            const double v = s.velocity_scale;
+            for (int i = 0; i < sd.cells(); ++i) {
+                a[i * d + 0] = s.atol;
+                a[i * d + 1] = s.atol * v;
+                a[i * d + 2] = s.atol * v * v;
+                if (d == 4) a[i * d + 3] = s.atol * v * v;
+            }
+        }
+        check(CVodeSVtolerances(mem_, s.rtol, atolv_), "CVodeSVtolerances");
+        const sunindextype bw = sd.half_bandwidth();
+        A_ = SUNBandMatrix(N, bw, bw, ctx_);
+        LS_ = SUNLinSol_Band(y_, A_, ctx_);
+        if (!A_ || !LS_) { release(); throw std::runtime_error("CVODE: band matrix allocation failed"); }
+        check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+        // BDF orders above 2 are not A-stable; the shock's weakly damped acoustic modes sit near the
+        // imaginary axis, where CVODE's stability-limit detection lowers the order when needed.
+        check(CVodeSetStabLimDet(mem_, SUNTRUE), "CVodeSetStabLimDet");
+        // n > 0 and the thermal energy (3/2) n T > 0 (and (3/2) n Theta >= 0) as component bounds:
+        // CVODE shortens a step whose result would violate them.
+        constraints_ = N_VNew_Serial(N, ctx_);
+        double* c = N_VGetArrayPointer(constraints_);
+        const int d = sd.dof();
+        for (int i = 0; i < sd.cells(); ++i) {
+            c[i * d + 0] = 2.0;
+            c[i * d + 1] = 0.0;
+            c[i * d + 2] = 2.0;
+            if (d == 4) c[i * d + 3] = 1.0;
+        }
+        check(CVodeSetConstraints(mem_, constraints_), "CVodeSetConstraints");
+        // After each step: reject (recoverably) a state with nu >= nu_max, and restore the total mass
+        // that the inexact Newton solve with a difference-quotient Jacobian leaves off by ~1e-12.
+        check(CVodeSetProjFn(mem_, &CvodeBdf::project), "CVodeSetProjFn");
+        check(CVodeSetProjErrEst(mem_, SUNFALSE), "CVodeSetProjErrEst");
+        check(CVodeSetMaxNumProjFails(mem_, 50), "CVodeSetMaxNumProjFails");
+        if (s.dt_max > 0.0) check(CVodeSetMaxStep(mem_, s.dt_max), "CVodeSetMaxStep");
+        if (s.dt_min > 0.0) check(CVodeSetMinStep(mem_, s.dt_min), "CVodeSetMinStep");
+        check(CVodeSetMaxNumSteps(mem_, 100000), "CVodeSetMaxNumSteps");
+        check(CVodeSetMaxErrTestFails(mem_, 20), "CVodeSetMaxErrTestFails");
+        check(CVodeSetMaxConvFails(mem_, 50), "CVodeSetMaxConvFails");
+        t_ = t_prev_ = s.t0;
+        t_final_hint_ = s.t0 + 1e30;
+    }
+
+    ~CvodeBdf() override { release(); }
+
+    std::string description() const override {
+        return fmt::format("sundials: CVODE BDF (orders 1-5, stability-limit detection) in (n, n w, 3/2 n T) with "
+                           "positivity constraints and mass projection, Newton with banded LU "
+                           "(SUNLinSol_Band, half bandwidth {}), banded difference-quotient Jacobian",
+                           sd_.half_bandwidth());
+    }
+
+    void step() override {
+        realtype tret = t_;
+        last_error_.clear();
+        const int flag = CVode(mem_, t_final_hint_, y_, &tret, CV_ONE_STEP);
+        if (flag < 0)
+            throw std::runtime_error(fmt::format("CVODE failed ({}): {}", CVodeGetReturnFlagName(flag),
+                                                 last_error_.empty() ? "no message" : last_error_));
+        t_prev_ = t_;
+        t_ = tret;
+        stepped_ = true;
+    }
+
+    double time() const override { return t_; }
+    double previous_time() const override { return t_prev_; }
+
+    void interpolate(double t, std::vector<double>& U) const override {
+        U.resize(static_cast<std::size_t>(sd_.size()));
+        if (!stepped_) { // before the first step CVODE has no history; the state is the initial one
+            sd_.to_conserved(N_VGetArrayPointer(y_), U.data(), sd_.cells());
+            return;
+        }
+        const double tt = std::clamp(t, t_prev_, t_);
+        const int flag = CVodeGetDky(mem_, tt, 0, out_);
+        if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky failed ({})", CVodeGetReturnFlagName(flag)));
+        sd_.to_conserved(N_VGetArrayPointer(out_), U.data(), sd_.cells());
+    }
+
+    SolverStats stats() const override {
+        long nst = 0, netf = 0, nsf = 0, nfe = 0, nfeLS = 0, nje = 0, nni = 0, nli = 0;
+        CVodeGetNumSteps(mem_, &nst);
+        CVodeGetNumErrTestFails(mem_, &netf);
+        CVodeGetNumStepSolveFails(mem_, &nsf);
+        CVodeGetNumRhsEvals(mem_, &nfe);
+        CVodeGetNumLinRhsEvals(mem_, &nfeLS);
+        CVodeGetNumJacEvals(mem_, &nje);
+        CVodeGetNumNonlinSolvIters(mem_, &nni);
+        CVodeGetNumLinIters(mem_, &nli);
+        SolverStats s;
+        s.steps = nst;
+        s.rejected_steps = netf + nsf;
+        s.rhs_evals = nfe + nfeLS;
+        s.jac_evals = nje;
+        s.nonlinear_iters = nni;
+        s.linear_iters = nli > 0 ? nli : nni; // a direct solve is one linear solve per Newton iteration
+        return s;
+    }
+
+private:
+    static int rhs(realtype t, N_Vector y, N_Vector ydot, void* data) {
+        auto* self = static_cast<CvodeBdf*>(data);
+        try {
+            return self->sd_.rhs_internal(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot)) ? 0 : 1;
+        } catch (...) {
+            return -1;
+        }
+    }
+
+    static int project(realtype, N_Vector ycur, N_Vector corr, realtype, N_Vector, void* data) {
+        auto* self = static_cast<CvodeBdf*>(data);
+        const double* y = N_VGetArrayPointer(ycur);
+        double* c = N_VGetArrayPointer(corr);
+        const int d = self->sd_.dof(), M = self->sd_.cells();
+        double mass = 0.0, rsum = 0.0;
+        for (int i = 0; i < M; ++i) {
+            const double n = y[i * d];
+            if (!(volume_fraction(n) < nu_max) || !std::isfinite(n)) return 1; // too long a step: retry shorter
+            mass += n;
+            const double r = self->rtol_ * std::abs(n) + self->atol_;
+            rsum += r * r;
+        }
+        // The correction of least weighted norm that restores sum n_i dz = mass0: c_i proportional to
+        // the squared tolerance scale of cell i, so vacuum cells are essentially untouched.
+        const double delta = self->mass0_ / self->sd_.dz() - mass;
+        for (int i = 0; i < M; ++i) {
+            const double r = self->rtol_ * std::abs(y[i * d]) + self->atol_;
+            for (int k = 0; k < d; ++k) c[i * d + k] = 0.0;
+            c[i * d] = delta * r * r / rsum;
+        }
+        return 0;
+    }
+
+    static void error_handler(int, const char* module, const char* function, char* msg, void* data) {
+        auto* self = static_cast<CvodeBdf*>(data);
+        self->last_error_ = fmt::format("{} in {}: {}", function ? function : "?", module ? module : "?", msg ? msg : "");
+    }
+
+    void check(int flag, const char* what) {
+        if (flag < 0) {
+            const std::string m = fmt::format("{} failed ({}): {}", what, flag, last_error_);
+            release();
+            throw std::runtime_error(m);
+        }
+    }
+
+    void release() {
+        if (mem_) CVodeFree(&mem_);
+        if (LS_) SUNLinSolFree(LS_);
+        if (A_) SUNMatDestroy(A_);
+        if (y_) N_VDestroy(y_);
+        if (constraints_) N_VDestroy(constraints_);
+        if (atolv_) N_VDestroy(atolv_);
+        if (out_) N_VDestroy(out_);
+        if (ctx_) SUNContext_Free(&ctx_);
+        mem_ = nullptr; constraints_ = nullptr; atolv_ = nullptr; LS_ = nullptr; A_ = nullptr; y_ = nullptr; out_ = nullptr; ctx_ = nullptr;
+    }
+
+    const Semidiscretization& sd_;
+    SUNContext ctx_ = nullptr;
+    N_Vector y_ = nullptr, out_ = nullptr, constraints_ = nullptr, atolv_ = nullptr;
+    double mass0_ = 0, rtol_ = 0, atol_ = 0;
+    SUNMatrix A_ = nullptr;
+    SUNLinearSolver LS_ = nullptr;
+    void* mem_ = nullptr;
+    double t_ = 0, t_prev_ = 0, t_final_hint_ = 0;
+    bool stepped_ = false;
+    std::string last_error_;
+};
+
+} // namespace
+
+std::unique_ptr<TimeIntegrator> make_sundials_integrator(const Semidiscretization& sd, const IntegratorSetup& s) {
+    return std::make_unique<CvodeBdf>(sd, s);
+}
+
+} // namespace granshock::continuum

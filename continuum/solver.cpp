@@ -1,0 +1,208 @@
+#include "continuum/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "continuum/closures.hpp"
+#include "continuum/fv_scheme.hpp"
+#include "continuum/initial_state.hpp"
+#include "continuum/integrator.hpp"
+#include "continuum/limiters.hpp"
+#include "continuum/petsc_session.hpp"
+#include "continuum/profile_sampler.hpp"
+#include "continuum/scheme_setup.hpp"
+
+namespace granshock::continuum {
+
+namespace {
+
+// A sampling instant inside a cycle: a phase profile (k) or a quadrature node of a fine pressure bin.
+struct SampleEvent {
+    double t;
+    int phase = -1;      // >= 0: profile at phase k
+    int fine = -1;       // >= 0: node of fine bin b
+    double weight = 0;   // quadrature weight of the node within its bin
+};
+
+std::vector<SampleEvent> cycle_events(const Scene& s, int cycle) {
+    const double T = s.drive.period();
+    std::vector<SampleEvent> ev;
+    const int P = s.sampling.phases, F = s.sampling.fine_phases;
+    for (int k = 0; k < P; ++k) ev.push_back({(cycle + static_cast<double>(k) / P) * T, k, -1, 0.0});
+    // Three-point Gauss-Legendre per fine bin: the bin average of the plate stress, exact to degree 5.
+    const double x[3] = {-std::sqrt(0.6), 0.0, std::sqrt(0.6)};
+    const double w[3] = {5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0};
+    for (int b = 0; b < F; ++b)
+        for (int g = 0; g < 3; ++g)
+            ev.push_back({(cycle + (b + 0.5 * (1.0 + x[g])) / F) * T, -1, b, w[g]});
+    std::sort(ev.begin(), ev.end(), [](const SampleEvent& a, const SampleEvent& b) { return a.t < b.t; });
+    return ev;
+}
+
+} // namespace
+
+Profile solve(const Scene& scene, const RunControl& control, const StepObserver& observer, const SolveLimits& limits) {
+    // PETSc/MPI start-up (once per process, ~0.1-1 s) is not part of a run's cost.
+    ensure_petsc();
+    const auto wall_start = std::chrono::steady_clock::now();
+    const std::clock_t cpu_start = std::clock();
+    const ContinuumSettings& cs = scene.continuum;
+    if (scene.sampling.phases < 1 || scene.sampling.cycles < 1 || scene.sampling.fine_phases < 1 ||
+        scene.sampling.transient_cycles < 0 || !(scene.sampling.bin_width > 0))
+        throw std::invalid_argument("continuum: sampling needs phases >= 1, cycles >= 1, fine_phases >= 1, "
+                                    "transient_cycles >= 0 and bin_width > 0");
+    if (!(scene.drive.frequency > 0) || !std::isfinite(scene.drive.frequency))
+        throw std::invalid_argument(fmt::format("continuum: drive frequency {} must be positive", scene.drive.frequency));
+    if (!(cs.rtol > 0 && cs.rtol < 1) || !(cs.atol > 0))
+        throw std::invalid_argument(fmt::format("continuum: rtol = {} must be in (0, 1) and atol = {} positive", cs.rtol, cs.atol));
+
+    const std::unique_ptr<Closure> closure = make_closure(scene);
+    const Semidiscretization sd(*closure, scheme_setup(scene));
+    const double period = scene.drive.period();
+    IntegratorSetup is;
+    is.t0 = 0.0;
+    is.U0 = settled_slab(sd, SlabSpec{scene.depth()});
+    is.rtol = cs.rtol;
+    is.atol = cs.atol;
+    is.cfl = cs.cfl;
+    is.velocity_scale = std::sqrt(scene.depth()); // sqrt(g H), g = 1
+    // A step never spans more than 1/50 of a cycle: the drive changes sign within a quarter cycle,
+    // and the impact must not be stepped over by a smooth free-flight stretch.
+    is.dt_max = period / 50.0;
+    is.dt_min = period * 1e-13;
+    const double mass0 = sd.mass(is.U0.data());
+    std::unique_ptr<TimeIntegrator> integ = make_integrator(cs.integrator, sd, is);
+
+    ProfileSampler sampler(scene, sd);
+    const int total_cycles = scene.sampling.transient_cycles + scene.sampling.cycles;
+    const long max_steps_per_cycle = limits.max_steps_per_cycle;
+    long steps_this_cycle = 0;
+    double min_n = std::numeric_limits<double>::infinity(), min_T = min_n, max_nu = 0.0, max_drift = 0.0;
+    std::vector<double> U = is.U0, Ue;
+    int cycle = 0;
+
+    auto stage = [&]() { return cycle < scene.sampling.transient_cycles ? "transient" : "sampling"; };
+    auto where = [&](double t) {
+        const double ft = t / period - std::floor(t / period);
+        return fmt::format("the {} (cycle {}, ft = {:.4f}, t = {:.6g})", stage(), cycle, ft, t);
+    };
+    auto worst_cell = [&](const std::vector<double>& V) {
+        int worst = 0;
+        double best = -1;
+        for (int i = 0; i < sd.cells(); ++i) {
+            const double nu = volume_fraction(V[static_cast<std::size_t>(i) * sd.dof()]);
+            if (nu > best) { best = nu; worst = i; }
+        }
+        return "densest " + sd.describe_cell(V.data(), worst);
+    };
+    auto fail = [&](const std::string& why) {
+        const std::string cell = sd.last_bad_state().found ? "last inadmissible state: " + sd.describe(sd.last_bad_state())
+                                                            : worst_cell(U);
+        throw std::runtime_error(fmt::format("continuum solver ({}) failed in {}: {}; {}", cs.integrator,
+                                             where(integ->time()), why, cell));
+    };
+    auto take_step = [&]() {
+        try {
+            integ->step();
+        } catch (const std::runtime_error& e) {
+            fail(e.what());
+        }
+        if (++steps_this_cycle > max_steps_per_cycle)
+            fail(fmt::format("more than {} steps in one cycle (step size {:.3g})", max_steps_per_cycle,
+                             integ->time() - integ->previous_time()));
+        integ->interpolate(integ->time(), U);
+        if (!sd.check(integ->time(), U.data()))
+            fail("an accepted step left an inadmissible state: " + sd.describe(sd.last_bad_state()));
+        for (int i = 0; i < sd.cells(); ++i) {
+            const Primitive q = sd.primitive(U.data(), i);
+            min_n = std::min(min_n, q.n);
+            min_T = std::min(min_T, q.T);
+            max_nu = std::max(max_nu, volume_fraction(q.n));
+        }
+        const double drift = std::abs(sd.mass(U.data()) - mass0) / mass0;
+        max_drift = std::max(max_drift, drift);
+        // Mass moves only between cells and no flux crosses wall or lid, so any drift beyond round-off
+        // is a defect, never a result.
+        if (drift > 1e-9) fail(fmt::format("total mass drifted by a relative {:.3g}", drift));
+        if (observer) observer(integ->time(), U);
+    };
+
+    for (cycle = 0; cycle < total_cycles; ++cycle) {
+        steps_this_cycle = 0;
+        const bool sampling = cycle >= scene.sampling.transient_cycles;
+        const std::vector<SampleEvent> ev = sampling ? cycle_events(scene, cycle) : std::vector<SampleEvent>{};
+        const double t_end = (cycle + 1) * period;
+        std::size_t next = 0;
+        for (;;) {
+            for (; next < ev.size() && ev[next].t <= integ->time(); ++next) {
+                const SampleEvent& e = ev[next];
+                integ->interpolate(e.t, Ue);
+                if (e.phase >= 0) {
+                    if (!sd.check(e.t, Ue.data()))
+                        fail("the interpolated state at a sampling phase is inadmissible: " + sd.describe(sd.last_bad_state()));
+                    sampler.add_phase(e.phase, e.t, Ue.data());
+                } else {
+                    const double P = sd.wall_stress(Ue.data());
+                    if (!std::isfinite(P)) fail("the plate stress is not finite at a sampling instant");
+                    sampler.add_pressure(e.fine, e.weight, P);
+                }
+            }
+            if (next == ev.size() && integ->time() >= t_end) break;
+            take_step();
+        }
+        if (sampling) sampler.end_cycle();
+        control.report(static_cast<double>(cycle + 1) / total_cycles);
+    }
+
+    Profile p;
+    p.engine = "continuum";
+    p.scene = effective_toml(scene);
+    p.scene_source = scene.source;
+    p.granshock_version = GRANSHOCK_VERSION;
+    sampler.fill(p);
+    for (const Field2* f : {&p.nu, &p.T, &p.w, &p.Theta})
+        for (double v : f->v)
+            if (!std::isfinite(v)) fail("a sampled profile value is not finite");
+    for (double v : p.plate_pressure)
+        if (!std::isfinite(v)) fail("a plate-pressure value is not finite");
+
+    const SolverStats st = integ->stats();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    p.stats["solver_steps"] = static_cast<double>(st.steps);
+    p.stats["solver_rejected_steps"] = static_cast<double>(st.rejected_steps);
+    p.stats["solver_rhs_evals"] = static_cast<double>(st.rhs_evals);
+    p.stats["solver_jac_evals"] = static_cast<double>(st.jac_evals);
+    p.stats["solver_nonlinear_iters"] = static_cast<double>(st.nonlinear_iters);
+    p.stats["solver_linear_iters"] = static_cast<double>(st.linear_iters);
+    p.stats["wall_seconds"] = wall;
+    p.stats["wall_seconds_per_cycle"] = wall / total_cycles;
+    // CPU time too: the machine is shared, and wall time then measures the neighbours as well.
+    const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+    p.stats["cpu_seconds"] = cpu;
+    p.stats["cpu_seconds_per_cycle"] = cpu / total_cycles;
+    p.stats["cycles_total"] = total_cycles;
+    p.stats["cells"] = sd.cells();
+    p.stats["dz"] = sd.dz();
+    p.stats["lid_height"] = sd.length();
+    p.stats["mass_per_area"] = mass0;
+    p.stats["mass_relative_drift"] = max_drift;
+    p.stats["min_density"] = min_n;
+    p.stats["min_temperature"] = min_T;
+    p.stats["max_volume_fraction"] = max_nu;
+    p.stats["mpi_ranks"] = petsc_size();
+    p.stats_text["integrator"] = integ->description();
+    p.stats_text["closure"] = closure->name();
+    p.stats_text["limiter"] = cs.limiter;
+    p.stats_text["friction"] = cs.friction;
+    p.stats_text["plate_bc"] = cs.plate_bc;
+    return p;
+}
+
+} // namespace granshock::continuum

@@ -1,0 +1,826 @@
+#include "md/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <string>
+
+#include "md/collision.hpp"
+#include "md/roots.hpp"
+
+namespace granshock::md {
+
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+// Cells are a hair wider than one diameter so that a contact can never straddle two cells' gap
+// by round-off in a particle's bookkept cell.
+constexpr double min_cell = 1.0 + 1e-6;
+
+std::string fmt_double(double x) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", x);
+    return b;
+}
+
+const char* type_name(EventType t) {
+    switch (t) {
+    case EventType::none: return "none";
+    case EventType::pair: return "pair";
+    case EventType::plate: return "plate";
+    case EventType::wall_xlo: case EventType::wall_xhi: case EventType::wall_ylo: case EventType::wall_yhi: return "sidewall";
+    default: return "cell crossing";
+    }
+}
+
+// Cells along one side: as many as fit with width >= min_cell; a periodic side needs >= 3 distinct ones
+// (guaranteed by EngineConfig::validate, lx >= 3; a side of exactly 3 gets cells of exactly 1).
+int cells_along(double L, bool periodic) {
+    int n = static_cast<int>(std::floor(L / min_cell));
+    if (periodic && n < 3) n = 3;
+    return std::max(n, 1);
+}
+
+// Time for a linear coordinate x (speed v) to reach `wall` when moving towards it: never negative,
+// so a particle found a hair past its boundary by round-off leaves at once instead of never.
+inline double exit_time(double x, double v, double wall) {
+    const double t = (wall - x) / v;
+    return t > 0 ? t : 0.0;
+}
+
+} // namespace
+
+template <bool F>
+Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
+    cfg_.validate();
+    n_ = cfg_.grains;
+    g_ = cfg_.periodic_z ? 0.0 : cfg_.gravity;
+    per_x_ = !cfg_.wall_x;
+    per_y_ = !cfg_.wall_y;
+    per_z_ = cfg_.periodic_z;
+    nx_ = cells_along(cfg_.lx, per_x_);
+    ny_ = cells_along(cfg_.ly, per_y_);
+    cx_ = cfg_.lx / nx_;
+    cy_ = cfg_.ly / ny_;
+    if (per_z_) {
+        nz_ = cells_along(cfg_.lz, true);
+        cz_ = cfg_.lz / nz_;
+    } else {
+        cz_ = min_cell;
+        nz_ = std::max(2, static_cast<int>(std::ceil(cfg_.grid_height / cz_)));
+    }
+    const long long ncell = static_cast<long long>(nx_) * ny_ * nz_;
+    if (ncell > 400000000LL) throw std::invalid_argument("md engine: the cell grid would need " + std::to_string(ncell) + " cells");
+    head_.assign(static_cast<std::size_t>(ncell), -1);
+    part_.resize(static_cast<std::size_t>(n_));
+    ev_.assign(static_cast<std::size_t>(n_), Event{-1, 0, EventType::none, false});
+    next_.assign(static_cast<std::size_t>(n_), -1);
+    prev_.assign(static_cast<std::size_t>(n_), -1);
+    if constexpr (F) spin_.assign(static_cast<std::size_t>(n_), Vec3{});
+    if (cfg_.tc > 0) t_last_.assign(static_cast<std::size_t>(n_), -inf);
+    queue_.init(n_);
+}
+
+template <bool F>
+double Engine<F>::plate_z(double t) const {
+    return cfg_.amplitude * (1.0 - std::cos(cfg_.omega * t));
+}
+template <bool F>
+double Engine<F>::plate_v(double t) const {
+    return cfg_.amplitude * cfg_.omega * std::sin(cfg_.omega * t);
+}
+
+template <bool F>
+int Engine<F>::cell_of(const Vec3& r) const {
+    auto idx = [](double x, double c, int n) {
+        int k = static_cast<int>(std::floor(x / c));
+        return std::clamp(k, 0, n - 1);
+    };
+    const int ix = idx(r.x, cx_, nx_), iy = idx(r.y, cy_, ny_), iz = idx(r.z, cz_, nz_);
+    return (iz * ny_ + iy) * nx_ + ix;
+}
+
+template <bool F>
+void Engine<F>::cell_insert(int i, int c) {
+    Particle& p = part_[static_cast<std::size_t>(i)];
+    p.cell = c;
+    const int h = head_[static_cast<std::size_t>(c)];
+    next_[static_cast<std::size_t>(i)] = h;
+    prev_[static_cast<std::size_t>(i)] = -1;
+    if (h >= 0) prev_[static_cast<std::size_t>(h)] = i;
+    head_[static_cast<std::size_t>(c)] = i;
+}
+
+template <bool F>
+void Engine<F>::cell_remove(int i) {
+    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int nx = next_[static_cast<std::size_t>(i)], pv = prev_[static_cast<std::size_t>(i)];
+    if (pv >= 0) next_[static_cast<std::size_t>(pv)] = nx;
+    else head_[static_cast<std::size_t>(c)] = nx;
+    if (nx >= 0) prev_[static_cast<std::size_t>(nx)] = pv;
+}
+
+template <bool F>
+void Engine<F>::fail(const std::string& what) const {
+    throw std::runtime_error("md engine: " + what + " (simulated time " + fmt_double(now_) +
+                             (cfg_.plate ? ", plate phase " + fmt_double(std::fmod(now_, cfg_.period()) / cfg_.period()) : std::string()) +
+                             ", after " + std::to_string(ctr_.events) + " events)");
+}
+
+template <bool F>
+void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w, double t0) {
+    auto bad = [](const std::string& m) { throw std::invalid_argument("md engine: set_state: " + m); };
+    if (static_cast<int>(r.size()) != n_ || static_cast<int>(v.size()) != n_)
+        bad("expected " + std::to_string(n_) + " positions and velocities");
+    if (!w.empty() && static_cast<int>(w.size()) != n_) bad("expected " + std::to_string(n_) + " spins");
+    std::fill(head_.begin(), head_.end(), -1);
+    now_ = t0;
+    const double zp = cfg_.plate ? plate_z(t0) : 0.0;
+    for (int i = 0; i < n_; ++i) {
+        Particle& p = part_[static_cast<std::size_t>(i)];
+        p.r = r[static_cast<std::size_t>(i)];
+        p.v = v[static_cast<std::size_t>(i)];
+        p.t = t0;
+        p.count = 0;
+        const Vec3& x = p.r;
+        if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !std::isfinite(p.v.x) ||
+            !std::isfinite(p.v.y) || !std::isfinite(p.v.z))
+            bad("particle " + std::to_string(i) + " has a non-finite position or velocity");
+        auto inside = [&](double c, double L, bool periodic) {
+            return periodic ? (c >= 0 && c < L) : (c >= 0.5 && c <= L - 0.5);
+        };
+        if (!inside(x.x, cfg_.lx, per_x_) || !inside(x.y, cfg_.ly, per_y_))
+            bad("particle " + std::to_string(i) + " lies outside the box");
+        if (per_z_ && !(x.z >= 0 && x.z < cfg_.lz)) bad("particle " + std::to_string(i) + " lies outside the cube");
+        if (cfg_.plate && x.z - 0.5 < zp - cfg_.max_overlap)
+            bad("particle " + std::to_string(i) + " overlaps the plate");
+        if constexpr (F) spin_[static_cast<std::size_t>(i)] = w.empty() ? Vec3{} : w[static_cast<std::size_t>(i)];
+        cell_insert(i, cell_of(p.r));
+        ev_[static_cast<std::size_t>(i)] = Event{-1, 0, EventType::none, false};
+    }
+    if (cfg_.tc > 0) std::fill(t_last_.begin(), t_last_.end(), -inf);
+    const double d = deepest_overlap_now(t0);
+    if (d > cfg_.max_overlap) bad("spheres overlap by " + fmt_double(d));
+    queue_.init(n_);
+    for (int i = 0; i < n_; ++i) predict(i);
+}
+
+template <bool F>
+void Engine<F>::stream(int i, double t) {
+    Particle& p = part_[static_cast<std::size_t>(i)];
+    const double dt = t - p.t;
+    if (dt != 0.0) {
+        p.r.x += p.v.x * dt;
+        p.r.y += p.v.y * dt;
+        p.r.z += (p.v.z - 0.5 * g_ * dt) * dt;
+        p.v.z -= g_ * dt;
+        p.t = t;
+        ev_[static_cast<std::size_t>(i)].after_plate = false;
+    }
+}
+
+// The earliest event of particle i, which has been streamed to now. Candidates: leaving its cell
+// (or a sidewall in an edge cell), the plate, and every sphere in the 27 neighbouring cells. Cheap
+// candidates come first so that the pair loop and the plate root finder can reject against `best`.
+template <bool F>
+void Engine<F>::predict(int i) {
+    const Particle& p = part_[static_cast<std::size_t>(i)];
+    Event& e = ev_[static_cast<std::size_t>(i)];
+    const int c = p.cell;
+    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+    double best = inf;
+    EventType type = EventType::none;
+    int partner = -1;
+    std::uint32_t pcount = 0;
+    auto take = [&](double t, EventType ty) {
+        if (t < best) {
+            best = t;
+            type = ty;
+        }
+    };
+
+    // x: a cell face, or the sidewall at x = 0.5 / lx - 0.5 from an edge cell.
+    if (p.v.x > 0) {
+        if (!per_x_ && ix == nx_ - 1) take(exit_time(p.r.x, p.v.x, cfg_.lx - 0.5), EventType::wall_xhi);
+        else take(exit_time(p.r.x, p.v.x, (ix + 1) * cx_), EventType::cross_xhi);
+    } else if (p.v.x < 0) {
+        if (!per_x_ && ix == 0) take(exit_time(p.r.x, p.v.x, 0.5), EventType::wall_xlo);
+        else take(exit_time(p.r.x, p.v.x, ix * cx_), EventType::cross_xlo);
+    }
+    if (p.v.y > 0) {
+        if (!per_y_ && iy == ny_ - 1) take(exit_time(p.r.y, p.v.y, cfg_.ly - 0.5), EventType::wall_yhi);
+        else take(exit_time(p.r.y, p.v.y, (iy + 1) * cy_), EventType::cross_yhi);
+    } else if (p.v.y < 0) {
+        if (!per_y_ && iy == 0) take(exit_time(p.r.y, p.v.y, 0.5), EventType::wall_ylo);
+        else take(exit_time(p.r.y, p.v.y, iy * cy_), EventType::cross_ylo);
+    }
+    // z: linear in the cube; a parabola under gravity (the top layer is open upwards, the bottom
+    // layer has the plate below it).
+    if (per_z_) {
+        if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (iz + 1) * cz_), EventType::cross_zhi);
+        else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, iz * cz_), EventType::cross_zlo);
+    } else {
+        if (iz < nz_ - 1 && p.v.z > 0) {
+            const double level = (iz + 1) * cz_;
+            take(p.r.z >= level ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, true), EventType::cross_zhi);
+        }
+        if (iz > 0) {
+            const double level = iz * cz_;
+            take((p.r.z <= level && p.v.z <= 0) ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, false), EventType::cross_zlo);
+        }
+    }
+
+    // Pairs. Relative motion is a straight line (both fall alike), so pair_time is a quadratic.
+    const double now = now_;
+    const double g = g_;
+    const double best0 = best;
+    constexpr int max_surv = 64;
+    int surv_j[max_surv];
+    std::uint8_t surv_s[max_surv];
+    Vec3 shift[27]; // r_i minus the periodic shift of each neighbour cell's image
+    int ns = 0;
+    auto flush = [&]() {
+        for (int k = 0; k < ns; ++k) {
+            const int j = surv_j[k];
+            const Particle& q = part_[static_cast<std::size_t>(j)];
+            const double dt = now - q.t;
+            const Vec3& ri = shift[surv_s[k]];
+            const Vec3 dr{ri.x - (q.r.x + q.v.x * dt), ri.y - (q.r.y + q.v.y * dt),
+                          ri.z - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
+            const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};
+            const double t = pair_time(dr, dv);
+            if (t < best) {
+                best = t;
+                type = EventType::pair;
+                partner = j;
+                pcount = q.count;
+            }
+        }
+        ns = 0;
+    };
+    // Gather the neighbours of the 27 cells level by level through their lists: the 27 list
+    // walks are independent, so their memory loads overlap instead of waiting one on another
+    // (pointer chasing through a large system's lists is latency-bound otherwise).
+    int walk[27];
+    std::uint8_t walk_s[27];
+    int nw = 0;
+    for (int dz = -1; dz <= 1; ++dz) {
+        int jz = iz + dz;
+        double sz = 0;
+        if (jz < 0 || jz >= nz_) {
+            if (!per_z_) continue;
+            sz = jz < 0 ? -cfg_.lz : cfg_.lz;
+            jz = jz < 0 ? jz + nz_ : jz - nz_;
+        }
+        for (int dy = -1; dy <= 1; ++dy) {
+            int jy = iy + dy;
+            double sy = 0;
+            if (jy < 0 || jy >= ny_) {
+                if (!per_y_) continue;
+                sy = jy < 0 ? -cfg_.ly : cfg_.ly;
+                jy = jy < 0 ? jy + ny_ : jy - ny_;
+            }
+            const int row = (jz * ny_ + jy) * nx_;
+            for (int dx = -1; dx <= 1; ++dx) {
+                int jx = ix + dx;
+                double sx = 0;
+                if (jx < 0 || jx >= nx_) {
+                    if (!per_x_) continue;
+                    sx = jx < 0 ? -cfg_.lx : cfg_.lx;
+                    jx = jx < 0 ? jx + nx_ : jx - nx_;
+                }
+                const int h = head_[static_cast<std::size_t>(row + jx)];
+                shift[nw] = Vec3{p.r.x - sx, p.r.y - sy, p.r.z - sz}; // r_i minus the image shift
+                walk[nw] = h;
+                walk_s[nw] = static_cast<std::uint8_t>(nw);
+                nw += h >= 0;
+            }
+        }
+    }
+    std::size_t nc = 0;
+    while (nw > 0) {
+        if (cand_.size() < nc + 27) cand_.resize(2 * cand_.size() + 64);
+        Cand* out = cand_.data() + nc;
+        const int* nxt = next_.data();
+        int m = 0;
+        for (int k = 0; k < nw; ++k) {
+            const int j = walk[k];
+            out[k] = Cand{j, walk_s[k]};
+            __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen below
+            const int nx = nxt[j];
+            walk[m] = nx;
+            walk_s[m] = walk_s[k];
+            m += nx >= 0;
+        }
+        nc += static_cast<std::size_t>(nw);
+        nw = m;
+    }
+    // Screening without branches (their outcome is a coin toss, and mispredictions cost more than
+    // the arithmetic): keep j if approaching, not missing, and able to beat the best time known
+    // before the loop; the entry time is at least (|dr|^2 - 1) / (2 |b|) by the quadratic's
+    // convexity. The dr of j's image is r_i - s - r_j. Survivors get the exact root.
+    {
+        // Locals, so that the compiler need not reload them after every store.
+        const double pvx = p.v.x, pvy = p.v.y, pvz = p.v.z;
+        const Particle* P = part_.data();
+        const Cand* cd = cand_.data();
+        for (std::size_t k = 0; k < nc; ++k) {
+            const int j = cd[k].j;
+            const std::uint8_t sidx = cd[k].s;
+            const Vec3 ri = shift[sidx];
+            const Particle& q = P[j];
+            const double dt = now - q.t;
+            const double dx_ = ri.x - (q.r.x + q.v.x * dt), dy_ = ri.y - (q.r.y + q.v.y * dt),
+                         dz_ = ri.z - (q.r.z + (q.v.z - 0.5 * g * dt) * dt);
+            const double ux = pvx - q.v.x, uy = pvy - q.v.y, uz = pvz - (q.v.z - g * dt);
+            const double b = dx_ * ux + dy_ * uy + dz_ * uz;
+            const double v2 = ux * ux + uy * uy + uz * uz;
+            const double r2m1 = dx_ * dx_ + dy_ * dy_ + dz_ * dz_ - 1.0;
+            // (The discriminant test keeps grazing pairs within round-off: the exact root decides.)
+            const bool keep = (b < 0) & (b * b * (1.0 + 1e-10) >= v2 * r2m1) & (r2m1 < -2.0 * b * best0) & (j != i);
+            surv_j[ns] = j;
+            surv_s[ns] = sidx;
+            ns += keep;
+            if (ns == max_surv) flush();
+        }
+    }
+    flush();
+
+    // The plate, bounded by the best time so far and by the fall to z = 1/2 (where every grain has
+    // met the plate, z_p >= 0): the root finder never scans an unbounded interval.
+    if (cfg_.plate) {
+        double tmax = best;
+        if (!(tmax < inf)) {
+            const double tf = fall_time(p.r.z, p.v.z, g_, 0.5, false);
+            tmax = std::isfinite(tf) ? tf * (1 + 1e-12) + 1e-12 : inf;
+        }
+        if (tmax < inf) {
+            const double t = plate_time(p.r.z, p.v.z, now, cfg_.amplitude, cfg_.omega, g_, tmax, e.after_plate);
+            if (t < best) {
+                best = t;
+                type = EventType::plate;
+                partner = -1;
+            }
+        }
+    }
+
+    if (type != EventType::pair) partner = -1;
+    if (best == 0.0 && (type == EventType::pair || type == EventType::plate)) ++ctr_.zero_delay_events;
+    e.type = type;
+    e.partner = partner;
+    e.partner_count = pcount;
+    queue_.update(i, now + best);
+}
+
+template <bool F>
+bool Engine<F>::tc_fires(int i, int j) const {
+    if (!(cfg_.tc > 0)) return false;
+    const double ti = t_last_[static_cast<std::size_t>(i)];
+    const double tj = j >= 0 ? t_last_[static_cast<std::size_t>(j)] : -inf;
+    return now_ - ti < cfg_.tc || now_ - tj < cfg_.tc;
+}
+
+template <bool F>
+void Engine<F>::do_pair(int i, int j) {
+    stream(i, now_);
+    stream(j, now_);
+    Particle& a = part_[static_cast<std::size_t>(i)];
+    Particle& b = part_[static_cast<std::size_t>(j)];
+    Vec3 dr = a.r - b.r;
+    // Minimum image: at contact |dr| = 1 and every periodic side is >= 3, so it is unambiguous.
+    if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
+    if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
+    if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
+    const double d = norm(dr);
+    const double overlap = 1.0 - d;
+    if (overlap > ctr_.deepest_overlap) ctr_.deepest_overlap = overlap;
+    if (-overlap > ctr_.widest_gap) ctr_.widest_gap = -overlap;
+    if (overlap > cfg_.max_overlap)
+        fail("spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(overlap) +
+             " at their collision (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")");
+    const Vec3 nhat = dr * (1.0 / d);
+    if (dot(a.v - b.v, nhat) >= 0) {
+        // Found receding at its time (round-off at a grazing contact): nothing happens.
+        ++ctr_.not_approaching;
+        predict(i);
+        return;
+    }
+    CollisionParams prm = cfg_.grain_grain;
+    if (tc_fires(i, j)) {
+        // The TC rule: an elastic, smooth collision (no dissipation at all).
+        prm = CollisionParams{1.0, 0.0, -1.0};
+        ++ctr_.tc_firings;
+    }
+    CollisionOutcome o;
+    if constexpr (F) {
+        if (prm.frictionless()) o = collide_smooth(a.v, b.v, nhat, prm);
+        else o = collide_rough(a.v, spin_[static_cast<std::size_t>(i)], b.v, spin_[static_cast<std::size_t>(j)], nhat, prm);
+    } else {
+        o = collide_smooth(a.v, b.v, nhat, prm);
+    }
+    ++ctr_.pair_collisions;
+    if (o.sticking) ++ctr_.sticking_gg;
+    ctr_.dissipated_gg.add(o.dE);
+    ++a.count;
+    ++b.count;
+    if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = t_last_[static_cast<std::size_t>(j)] = now_;
+    if (!std::isfinite(a.v.x + a.v.y + a.v.z + b.v.x + b.v.y + b.v.z))
+        fail("non-finite velocity after the collision of spheres " + std::to_string(i) + " and " + std::to_string(j));
+    predict(i);
+    predict(j);
+}
+
+template <bool F>
+void Engine<F>::do_plate(int i) {
+    stream(i, now_);
+    Particle& a = part_[static_cast<std::size_t>(i)];
+    const double zp = plate_z(now_), vp = plate_v(now_);
+    const double overlap = zp + 0.5 - a.r.z;
+    if (overlap > ctr_.deepest_overlap) ctr_.deepest_overlap = overlap;
+    if (-overlap > ctr_.widest_gap) ctr_.widest_gap = -overlap;
+    if (overlap > cfg_.max_overlap)
+        fail("sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(overlap) +
+             " at its contact (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")");
+    Event& e = ev_[static_cast<std::size_t>(i)];
+    const double vn = a.v.z - vp;
+    if (vn >= 0) {
+        ++ctr_.not_approaching;
+        e.after_plate = true;
+        predict(i);
+        return;
+    }
+    CollisionParams prm = cfg_.grain_wall;
+    if (tc_fires(i, -1)) {
+        prm = CollisionParams{1.0, 0.0, -1.0};
+        ++ctr_.tc_firings;
+    }
+    const Vec3 up{0, 0, 1}, vwall{0, 0, vp};
+    const double vz0 = a.v.z;
+    CollisionOutcome o;
+    if constexpr (F) {
+        if (prm.frictionless()) o = collide_wall_smooth(a.v, up, vwall, prm);
+        else o = collide_wall_rough(a.v, spin_[static_cast<std::size_t>(i)], up, vwall, prm);
+    } else {
+        o = collide_wall_smooth(a.v, up, vwall, prm);
+    }
+    // The plate's work is its normal impulse times its velocity (it has no tangential motion, so
+    // the friction impulse does no work in the lab frame); dE is the loss in the plate's frame.
+    const double J = a.v.z - vz0;
+    ctr_.plate_work.add(J * vp);
+    ctr_.plate_impulse.add(J);
+    ctr_.dissipated_gw.add(o.dE);
+    ++ctr_.plate_collisions;
+    if (o.sticking) ++ctr_.sticking_gw;
+    if (-vn < cfg_.soft_contact_speed) ++ctr_.soft_plate_contacts;
+    if (impulse_bins_) {
+        const double T = cfg_.period();
+        double ph = std::fmod(now_, T) / T;
+        if (ph < 0) ph += 1.0;
+        const std::size_t F_ = impulse_bins_->size();
+        std::size_t k = static_cast<std::size_t>(ph * static_cast<double>(F_));
+        if (k >= F_) k = F_ - 1;
+        (*impulse_bins_)[k] += J;
+    }
+    ++a.count;
+    if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = now_;
+    if (!std::isfinite(a.v.x + a.v.y + a.v.z)) fail("non-finite velocity after the plate contact of sphere " + std::to_string(i));
+    e.after_plate = true;
+    predict(i);
+}
+
+template <bool F>
+void Engine<F>::do_wall(int i, EventType type) {
+    stream(i, now_);
+    Particle& a = part_[static_cast<std::size_t>(i)];
+    Vec3 nhat{};
+    double gap = 0;
+    switch (type) {
+    case EventType::wall_xlo: nhat = {1, 0, 0}; gap = a.r.x - 0.5; break;
+    case EventType::wall_xhi: nhat = {-1, 0, 0}; gap = cfg_.lx - 0.5 - a.r.x; break;
+    case EventType::wall_ylo: nhat = {0, 1, 0}; gap = a.r.y - 0.5; break;
+    default: nhat = {0, -1, 0}; gap = cfg_.ly - 0.5 - a.r.y; break;
+    }
+    if (-gap > ctr_.deepest_overlap) ctr_.deepest_overlap = -gap;
+    if (gap > ctr_.widest_gap) ctr_.widest_gap = gap;
+    if (-gap > cfg_.max_overlap)
+        fail("sphere " + std::to_string(i) + " overlaps a sidewall by " + fmt_double(-gap));
+    if (dot(a.v, nhat) >= 0) {
+        ++ctr_.not_approaching;
+        predict(i);
+        return;
+    }
+    CollisionParams prm = cfg_.grain_wall;
+    if (tc_fires(i, -1)) {
+        prm = CollisionParams{1.0, 0.0, -1.0};
+        ++ctr_.tc_firings;
+    }
+    const Vec3 still{};
+    CollisionOutcome o;
+    if constexpr (F) {
+        if (prm.frictionless()) o = collide_wall_smooth(a.v, nhat, still, prm);
+        else o = collide_wall_rough(a.v, spin_[static_cast<std::size_t>(i)], nhat, still, prm);
+    } else {
+        o = collide_wall_smooth(a.v, nhat, still, prm);
+    }
+    ctr_.dissipated_gw.add(o.dE);
+    ++ctr_.wall_collisions;
+    if (o.sticking) ++ctr_.sticking_gw;
+    ++a.count;
+    if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = now_;
+    predict(i);
+}
+
+template <bool F>
+void Engine<F>::do_cross(int i, EventType type) {
+    stream(i, now_);
+    Particle& a = part_[static_cast<std::size_t>(i)];
+    const int c = a.cell;
+    int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+    // The new cell follows from the face crossed, not from the position (which round-off may place
+    // a hair on the old side); leaving through a periodic face wraps the position by one period.
+    switch (type) {
+    case EventType::cross_xhi: if (++ix == nx_) { ix = 0; a.r.x -= cfg_.lx; } break;
+    case EventType::cross_xlo: if (--ix < 0) { ix = nx_ - 1; a.r.x += cfg_.lx; } break;
+    case EventType::cross_yhi: if (++iy == ny_) { iy = 0; a.r.y -= cfg_.ly; } break;
+    case EventType::cross_ylo: if (--iy < 0) { iy = ny_ - 1; a.r.y += cfg_.ly; } break;
+    case EventType::cross_zhi: if (++iz == nz_) { iz = 0; a.r.z -= cfg_.lz; } break;
+    default: if (--iz < 0) { iz = nz_ - 1; a.r.z += cfg_.lz; } break;
+    }
+    cell_remove(i);
+    cell_insert(i, (iz * ny_ + iy) * nx_ + ix);
+    ++ctr_.cell_crossings;
+    predict(i);
+}
+
+template <bool F>
+void Engine<F>::process(int i, double t) {
+    if (t < now_) fail("event time went backwards: particle " + std::to_string(i) + " at " + fmt_double(t));
+    if (t == now_) {
+        if (++same_time_run_ > cfg_.stall_same_time_events) {
+            const Event& e = ev_[static_cast<std::size_t>(i)];
+            fail("stalled: " + std::to_string(same_time_run_) + " consecutive events at one instant; the last is a " +
+                 type_name(e.type) + " event of sphere " + std::to_string(i) +
+                 (e.partner >= 0 ? " with sphere " + std::to_string(e.partner) : std::string()) + " at height " +
+                 fmt_double(part_[static_cast<std::size_t>(i)].r.z));
+        }
+    } else {
+        same_time_run_ = 0;
+    }
+    now_ = t;
+    ++ctr_.events;
+    const Event e = ev_[static_cast<std::size_t>(i)];
+    switch (e.type) {
+    case EventType::pair:
+        if (part_[static_cast<std::size_t>(e.partner)].count != e.partner_count) {
+            ++ctr_.stale_events;
+            stream(i, now_);
+            predict(i);
+        } else {
+            do_pair(i, e.partner);
+            if (cfg_.check) check_particle(e.partner);
+        }
+        break;
+    case EventType::plate: do_plate(i); break;
+    case EventType::wall_xlo: case EventType::wall_xhi: case EventType::wall_ylo: case EventType::wall_yhi:
+        do_wall(i, e.type);
+        break;
+    case EventType::none: stream(i, now_); predict(i); break;
+    default: do_cross(i, e.type); break;
+    }
+    if (cfg_.check) {
+        check_particle(i);
+        if (queue_.top_time() < now_) fail("the calendar holds an event in the past");
+    }
+}
+
+template <bool F>
+void Engine<F>::run_until(double t_end, long long max_events) {
+    const long long start = ctr_.events;
+    for (;;) {
+        const double t = queue_.top_time();
+        if (!(t < t_end)) break;
+        if (max_events >= 0 && ctr_.events - start >= max_events) {
+            const int i = queue_.top();
+            const Event& e = ev_[static_cast<std::size_t>(i)];
+            fail("stalled: " + std::to_string(max_events) + " events did not reach time " + fmt_double(t_end) +
+                 "; the next is a " + type_name(e.type) + " event of sphere " + std::to_string(i) +
+                 (e.partner >= 0 ? " with sphere " + std::to_string(e.partner) : std::string()) + " at height " +
+                 fmt_double(part_[static_cast<std::size_t>(i)].r.z) + " (set md.tc to enable the TC safety net)");
+        }
+        process(queue_.top(), t);
+    }
+    if (t_end > now_) now_ = t_end;
+}
+
+template <bool F>
+long long Engine<F>::run_events(long long n) {
+    long long k = 0;
+    for (; k < n; ++k) {
+        const double t = queue_.top_time();
+        if (!(t < inf)) break;
+        process(queue_.top(), t);
+    }
+    return k;
+}
+
+template <bool F>
+void Engine<F>::rebase(double dt) {
+    for (auto& p : part_) p.t -= dt;
+    for (auto& t : t_last_) t -= dt;
+    queue_.shift(dt);
+    now_ -= dt;
+}
+
+template <bool F>
+double Engine<F>::kinetic_energy(double t) const {
+    CompensatedSum s;
+    for (int i = 0; i < n_; ++i) s.add(0.5 * norm2(state_at(i, t).v));
+    return s.value();
+}
+
+template <bool F>
+double Engine<F>::rotational_energy(double t) const {
+    CompensatedSum s;
+    if constexpr (F)
+        for (const auto& w : spin_) s.add(0.5 * 0.25 * K_inertia * norm2(w));
+    return s.value();
+}
+
+template <bool F>
+double Engine<F>::total_energy(double t) const {
+    CompensatedSum s;
+    for (int i = 0; i < n_; ++i) {
+        const State st = state_at(i, t);
+        s.add(0.5 * norm2(st.v));
+        s.add(g_ * st.r.z);
+        if constexpr (F) s.add(0.5 * 0.25 * K_inertia * norm2(st.w));
+    }
+    return s.value();
+}
+
+template <bool F>
+Vec3 Engine<F>::momentum(double t) const {
+    CompensatedSum x, y, z;
+    for (int i = 0; i < n_; ++i) {
+        const Vec3 v = state_at(i, t).v;
+        x.add(v.x);
+        y.add(v.y);
+        z.add(v.z);
+    }
+    return {x.value(), y.value(), z.value()};
+}
+
+// Deepest overlap of sphere i at time t with its neighbours and the plate/walls; reports the partner.
+template <bool F>
+void Engine<F>::check_particle(int i) const {
+    const double t = now_;
+    const State si = state_at(i, t);
+    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int jx = ix + dx, jy = iy + dy, jz = iz + dz;
+                if (!per_x_ && (jx < 0 || jx >= nx_)) continue;
+                if (!per_y_ && (jy < 0 || jy >= ny_)) continue;
+                if (!per_z_ && (jz < 0 || jz >= nz_)) continue;
+                jx = (jx + nx_) % nx_;
+                jy = (jy + ny_) % ny_;
+                jz = (jz + nz_) % nz_;
+                for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
+                    if (j == i) continue;
+                    Vec3 dr = si.r - state_at(j, t).r;
+                    if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
+                    if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
+                    if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
+                    const double ov = 1.0 - norm(dr);
+                    if (ov > cfg_.max_overlap)
+                        fail("check: spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(ov));
+                }
+            }
+    if (cfg_.plate) {
+        const double ov = plate_z(t) + 0.5 - si.r.z;
+        if (ov > cfg_.max_overlap) fail("check: sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(ov));
+    }
+    if (!per_x_ && (si.r.x < 0.5 - cfg_.max_overlap || si.r.x > cfg_.lx - 0.5 + cfg_.max_overlap))
+        fail("check: sphere " + std::to_string(i) + " is through a sidewall");
+    if (!per_y_ && (si.r.y < 0.5 - cfg_.max_overlap || si.r.y > cfg_.ly - 0.5 + cfg_.max_overlap))
+        fail("check: sphere " + std::to_string(i) + " is through a sidewall");
+    // The particle's bookkept cell must match its position up to round-off.
+    const double tol = 1e-9;
+    auto in_cell = [&](double x, double cs, int k, int n, bool open_top) {
+        return x >= k * cs - tol && (open_top && k == n - 1 ? true : x <= (k + 1) * cs + tol);
+    };
+    if (!in_cell(si.r.x, cx_, ix, nx_, false) || !in_cell(si.r.y, cy_, iy, ny_, false) ||
+        !in_cell(si.r.z, cz_, iz, nz_, !per_z_))
+        fail("check: sphere " + std::to_string(i) + " has left its cell without a crossing event");
+}
+
+template <bool F>
+double Engine<F>::deepest_overlap_now(double t) const {
+    double worst = 0;
+    for (int i = 0; i < n_; ++i) {
+        const State si = state_at(i, t);
+        const int c = part_[static_cast<std::size_t>(i)].cell;
+        const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    int jx = ix + dx, jy = iy + dy, jz = iz + dz;
+                    if (!per_x_ && (jx < 0 || jx >= nx_)) continue;
+                    if (!per_y_ && (jy < 0 || jy >= ny_)) continue;
+                    if (!per_z_ && (jz < 0 || jz >= nz_)) continue;
+                    jx = (jx + nx_) % nx_;
+                    jy = (jy + ny_) % ny_;
+                    jz = (jz + nz_) % nz_;
+                    for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
+                        if (j <= i) continue;
+                        Vec3 dr = si.r - state_at(j, t).r;
+                        if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
+                        if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
+                        if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
+                        worst = std::max(worst, 1.0 - norm(dr));
+                    }
+                }
+        if (cfg_.plate) worst = std::max(worst, plate_z(t) + 0.5 - si.r.z);
+    }
+    return worst;
+}
+
+template <bool F>
+void Engine<F>::check_all(double t) const {
+    const double d = deepest_overlap_now(t);
+    if (d > cfg_.max_overlap) fail("check: an overlap of " + fmt_double(d) + " at time " + fmt_double(t));
+}
+
+template <bool F>
+double Engine<F>::bytes_per_particle() const {
+    double b = sizeof(Particle) + sizeof(Event) + queue_.bytes_per_particle() + 2 * sizeof(int);
+    if constexpr (F) b += sizeof(Vec3);
+    if (cfg_.tc > 0) b += sizeof(double);
+    b += static_cast<double>(head_.size() * sizeof(int)) / n_;
+    return b;
+}
+
+template <bool F>
+void Engine<F>::reorder() {
+    // Order along a Z-order (Morton) curve through the cells: particles that share a cell, and
+    // mostly those of neighbouring cells in all three directions, become neighbours in memory.
+    auto spread = [](std::uint64_t x) { // the bits of x moved to every third position
+        x &= 0x1fffff;
+        x = (x | x << 32) & 0x1f00000000ffffULL;
+        x = (x | x << 16) & 0x1f0000ff0000ffULL;
+        x = (x | x << 8) & 0x100f00f00f00f00fULL;
+        x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+        x = (x | x << 2) & 0x1249249249249249ULL;
+        return x;
+    };
+    std::vector<std::uint64_t> key(static_cast<std::size_t>(n_));
+    for (int i = 0; i < n_; ++i) {
+        const int c = part_[static_cast<std::size_t>(i)].cell;
+        const auto ix = static_cast<std::uint64_t>(c % nx_), iy = static_cast<std::uint64_t>((c / nx_) % ny_),
+                   iz = static_cast<std::uint64_t>(c / (nx_ * ny_));
+        key[static_cast<std::size_t>(i)] = spread(ix) | spread(iy) << 1 | spread(iz) << 2;
+    }
+    std::vector<int> order(static_cast<std::size_t>(n_));
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
+    });
+    // Stream everyone to now so the renumbered state starts from one time.
+    for (int i = 0; i < n_; ++i) stream(i, now_);
+    std::vector<Particle> np(static_cast<std::size_t>(n_));
+    std::vector<Vec3> nw;
+    std::vector<double> nt;
+    std::vector<Event> nev(static_cast<std::size_t>(n_));
+    for (int k = 0; k < n_; ++k) {
+        np[static_cast<std::size_t>(k)] = part_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+        nev[static_cast<std::size_t>(k)] = ev_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+    }
+    if constexpr (F) {
+        nw.resize(static_cast<std::size_t>(n_));
+        for (int k = 0; k < n_; ++k) nw[static_cast<std::size_t>(k)] = spin_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+        spin_.swap(nw);
+    }
+    if (!t_last_.empty()) {
+        nt.resize(static_cast<std::size_t>(n_));
+        for (int k = 0; k < n_; ++k) nt[static_cast<std::size_t>(k)] = t_last_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+        t_last_.swap(nt);
+    }
+    part_.swap(np);
+    std::fill(head_.begin(), head_.end(), -1);
+    for (int k = n_ - 1; k >= 0; --k) {
+        cell_insert(k, part_[static_cast<std::size_t>(k)].cell);
+        part_[static_cast<std::size_t>(k)].count = 0; // all predictions are renewed below
+        nev[static_cast<std::size_t>(k)].type = EventType::none;
+        ev_[static_cast<std::size_t>(k)] = nev[static_cast<std::size_t>(k)];
+    }
+    queue_.init(n_);
+    for (int i = 0; i < n_; ++i) predict(i);
+}
+
+template class Engine<false>;
+template class Engine<true>;
+
+} // namespace granshock::md

@@ -1,0 +1,196 @@
+#pragma once
+// The exact event-driven engine for hard spheres (diameter 1, mass 1) under gravity on a sinusoidal
+// plate in a horizontally periodic box (optional sidewalls), or in a fully periodic cube without
+// gravity. Physics of one collision lives in md/collision.hpp, event-time roots in md/roots.hpp;
+// this class owns the state, the cell grid, the calendar and the round-off rules (md-notes.md).
+//
+// Design, in the order the event loop meets it:
+// - Lazy streaming: a particle's position, velocity and own time t_i are touched only by its own
+//   events; everyone else evaluates r_i(t) = r_i + v_i (t - t_i) - g (t - t_i)^2 / 2 z-hat on demand.
+// - Cell grid with cells of at least one diameter: a pair can touch only from neighbouring cells,
+//   and leaving a cell is itself an event (linear in x, y; a quadratic in z under gravity).
+// - One scheduled event per particle (the earliest of its candidates). A pair event stores the
+//   partner's collision counter at prediction time; if the partner has collided since, the event is
+//   stale and only the popped particle is re-predicted.
+// - Round-off: an overlapping, approaching pair or plate contact collides at once (zero delay, counted);
+//   an overlapping receding one gets no event; particles are never moved to "fix" overlaps; event
+//   times never go backwards (checked on every event); the deepest overlap met at a collision is
+//   tracked and the run stops past EngineConfig::max_overlap.
+// - Friction is a compile-time choice: Engine<false> stores no spin and does no spin work.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "md/engine_config.hpp"
+#include "md/event_queue.hpp"
+#include "md/vec3.hpp"
+
+namespace granshock::md {
+
+// Neumaier's compensated sum: energy bookkeeping must close to round-off over millions of terms.
+struct CompensatedSum {
+    double sum = 0, c = 0;
+    void add(double x) {
+        const double t = sum + x;
+        if (std::abs(sum) >= std::abs(x)) c += (sum - t) + x;
+        else c += (x - t) + sum;
+        sum = t;
+    }
+    double value() const { return sum + c; }
+};
+
+enum class EventType : std::uint8_t {
+    none, pair, plate, wall_xlo, wall_xhi, wall_ylo, wall_yhi,
+    cross_xlo, cross_xhi, cross_ylo, cross_yhi, cross_zlo, cross_zhi
+};
+
+// The run's counters. Energy terms are cumulative since the start (compensated sums).
+struct Counters {
+    long long events = 0;             // every popped event, stale ones included
+    long long pair_collisions = 0;    // grain-grain
+    long long plate_collisions = 0;   // grain-plate
+    long long wall_collisions = 0;    // grain-sidewall
+    long long cell_crossings = 0;
+    long long stale_events = 0;       // pair events invalidated by a partner's collision
+    long long zero_delay_events = 0;  // collisions predicted at zero delay (overlapping and approaching)
+    long long not_approaching = 0;    // scheduled contacts found receding at their time (round-off): skipped
+    long long soft_plate_contacts = 0;// plate contacts with |v_n| below EngineConfig::soft_contact_speed
+    long long tc_firings = 0;         // collisions made elastic by the TC rule
+    long long sticking_gg = 0, sticking_gw = 0; // collisions on the rolling (beta0) branch
+    double deepest_overlap = 0;       // deepest overlap met at a collision (sigma)
+    double widest_gap = 0;            // widest gap met at a collision (sigma): must be round-off
+    CompensatedSum plate_work;        // work done by the plate on the grains: sum of J_z V_plate
+    CompensatedSum plate_impulse;     // total normal impulse the plate delivered
+    CompensatedSum dissipated_gg;     // energy lost in grain-grain collisions
+    CompensatedSum dissipated_gw;     // energy lost at the plate and the sidewalls
+};
+
+template <bool Friction>
+class Engine {
+public:
+    static constexpr bool has_spin = Friction;
+    explicit Engine(const EngineConfig& cfg);
+
+    // Install positions, velocities (and spins with friction) at time `t0`; throws std::invalid_argument
+    // if spheres overlap, a sphere is below the plate or outside a wall, or a value is not finite.
+    void set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v, const std::vector<Vec3>& w = {},
+                   double t0 = 0.0);
+
+    // Process every event with time < t_end, then set the clock to t_end. With max_events >= 0 the
+    // call stops with std::runtime_error (a stall) if it would need more events than that.
+    void run_until(double t_end, long long max_events = -1);
+    // Process exactly n events (or fewer if nothing is left). Returns how many were processed.
+    long long run_events(long long n);
+
+    double now() const { return now_; }
+    int size() const { return n_; }
+    const EngineConfig& config() const { return cfg_; }
+    const Counters& counters() const { return ctr_; }
+
+    // Subtract dt from every time (particles, calendar, clock). In plate mode dt must be a whole
+    // number of periods so the plate phase is unchanged; the caller guarantees it.
+    void rebase(double dt);
+
+    // Plate impulses are added to bins[floor(F * phase)] while `bins` is set (nullptr = off).
+    void set_impulse_sink(std::vector<double>* bins) { impulse_bins_ = bins; }
+
+    // The state at time t >= now() of particle i, evaluated without touching the stored state.
+    struct State {
+        Vec3 r, v, w;
+    };
+    State state_at(int i, double t) const {
+        const Particle& p = part_[static_cast<std::size_t>(i)];
+        const double dt = t - p.t;
+        State s;
+        s.r = p.r + p.v * dt;
+        s.r.z -= 0.5 * g_ * dt * dt;
+        s.v = p.v;
+        s.v.z -= g_ * dt;
+        if constexpr (Friction) s.w = spin_[static_cast<std::size_t>(i)];
+        return s;
+    }
+    template <class F>
+    void for_each_at(double t, F&& f) const {
+        for (int i = 0; i < n_; ++i) f(i, state_at(i, t));
+    }
+
+    // Total energy at time t: translational + rotational kinetic + potential (g z).
+    double total_energy(double t) const;
+    double kinetic_energy(double t) const;
+    double rotational_energy(double t) const;
+    Vec3 momentum(double t) const;
+    // Verify every pair of neighbours and every plate/wall contact at time t (>= now); throws
+    // std::runtime_error naming the particles when an overlap deeper than max_overlap is found.
+    void check_all(double t) const;
+    // The deepest pair overlap present at time t (0 if none), by the same sweep.
+    double deepest_overlap_now(double t) const;
+
+    // Memory actually used by the engine, per particle (the calendar and cell grid included).
+    double bytes_per_particle() const;
+    // Renumber particles along the cell order (z-order of cells), for memory locality; predictions
+    // are recomputed. Does not change the physics (up to the tie-break of exactly simultaneous events).
+    void reorder();
+
+private:
+    // Hot data of one particle, one 64-byte cache line.
+    struct alignas(64) Particle {
+        Vec3 r;              // position at time t
+        double t;            // this particle's own time
+        Vec3 v;              // velocity at time t
+        int cell;            // current cell
+        std::uint32_t count; // collision counter
+    };
+    struct Event {
+        int partner;               // pair partner, else -1
+        std::uint32_t partner_count;
+        EventType type;
+        bool after_plate;          // the particle's last event was a plate contact at its current time
+    };
+
+    void stream(int i, double t);
+    void predict(int i);
+    void process(int i, double t);
+    void do_pair(int i, int j);
+    void do_plate(int i);
+    void do_wall(int i, EventType type);
+    void do_cross(int i, EventType type);
+    void check_particle(int i) const;
+    [[noreturn]] void fail(const std::string& what) const;
+    int cell_of(const Vec3& r) const;
+    void cell_insert(int i, int c);
+    void cell_remove(int i);
+    double plate_z(double t) const;
+    double plate_v(double t) const;
+    bool tc_fires(int i, int j) const;
+
+    EngineConfig cfg_;
+    int n_ = 0;
+    double g_ = 0;
+    int nx_ = 0, ny_ = 0, nz_ = 0;
+    double cx_ = 0, cy_ = 0, cz_ = 0;
+    bool per_x_ = true, per_y_ = true, per_z_ = false;
+    double now_ = 0;
+    long long same_time_run_ = 0;
+
+    std::vector<Particle> part_;
+    std::vector<Event> ev_;
+    BucketQueue queue_;
+    std::vector<Vec3> spin_;       // only with friction
+    std::vector<double> t_last_;   // only with the TC rule: time of each particle's last collision
+    std::vector<int> head_, next_, prev_;
+    std::vector<double>* impulse_bins_ = nullptr;
+    struct Cand {
+        int j;          // a neighbour
+        std::uint8_t s; // which of the 27 cell images it was found in
+    };
+    std::vector<Cand> cand_; // scratch of predict(), kept to avoid reallocation
+    Counters ctr_;
+};
+
+extern template class Engine<false>;
+extern template class Engine<true>;
+
+} // namespace granshock::md

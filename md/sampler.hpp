@@ -1,0 +1,93 @@
+#pragma once
+// Measurement of the MD run (physics.md section 5). The sampler observes the engine at exact phases
+// and never changes it: positions are evaluated at the sample time from each particle's lazily
+// streamed state. Sums are kept per block of cycles, so that standard errors come from independent
+// blocks, not from the scatter of single particles.
+//
+// Estimators. Every reported value is a function of cycle-summed moments (counts, sums of v, |v|^2,
+// |w|^2 per phase and z bin; plate impulse per fine phase bin). Its standard error is the jackknife
+// over blocks: the value is recomputed with one block left out, and
+//     err^2 = (B' - 1)/B' * sum_b (theta_(-b) - mean)^2
+// over the B' leave-one-out estimates that exist (a ratio needs a nonzero count). For quantities
+// linear in the sums (nu, plate pressure, energies) this equals the usual spread of block means; for
+// ratio estimators (w, T, Theta, z_cm) it is the delta method's first order without its bias.
+// Bins where no grain was ever seen report 0 with error 0.
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "md/vec3.hpp"
+#include "shock/profile.hpp"
+
+namespace granshock::md {
+
+struct SamplerGrid {
+    int phases = 1;       // P
+    int bins = 1;         // Z
+    double bin_width = 1; // z bin width
+    int fine_phases = 200;// F
+    int blocks = 1;       // B
+    double area = 1;      // lx ly
+    double period = 1;
+    int grains = 1;
+    bool spin = false;
+};
+
+class Sampler {
+public:
+    explicit Sampler(const SamplerGrid& g);
+
+    // One grain seen at phase k in block b.
+    void add(int block, int k, const Vec3& r, const Vec3& v, const Vec3& w) {
+        const double z = r.z;
+        const double ke = 0.5 * norm2(v);
+        const double rot = 0.5 * 0.1 * norm2(w); // I = K/4 = 0.1
+        PhaseSums& ps = phase_[idx_phase(block, k)];
+        ps.z += z;
+        ps.ke += ke;
+        ps.rot += rot;
+        ps.n += 1;
+        const double zb = std::floor(z / g_.bin_width);
+        if (zb >= 0 && zb < g_.bins) {
+            BinSums& b = bin_[idx_bin(block, k, static_cast<int>(zb))];
+            b.n += 1;
+            b.vx += v.x;
+            b.vy += v.y;
+            b.vz += v.z;
+            b.v2 += norm2(v);
+            b.w2 += norm2(w);
+        } else {
+            ps.outside += 1;
+        }
+    }
+    // The engine's plate impulses for block b go here (F bins).
+    std::vector<double>* impulse_sink(int block) { return &impulse_[static_cast<std::size_t>(block)]; }
+    // Cycles completed in each block.
+    void end_cycle(int block) { ++cycles_[static_cast<std::size_t>(block)]; }
+
+    // Fill the profile's fields (phase, z, nu, w, T, Theta, errors, plate pressure, z_cm, energies).
+    void fill(Profile& out) const;
+    // Pooled ratio of rotational to translational kinetic energy over all samples.
+    double rot_to_trans_ke() const;
+    // Fraction of grain samples outside [0, z_max).
+    double fraction_outside() const;
+
+private:
+    struct BinSums {
+        double n = 0, vx = 0, vy = 0, vz = 0, v2 = 0, w2 = 0;
+    };
+    struct PhaseSums {
+        double n = 0, z = 0, ke = 0, rot = 0, outside = 0;
+    };
+    std::size_t idx_phase(int b, int k) const { return static_cast<std::size_t>(b) * g_.phases + k; }
+    std::size_t idx_bin(int b, int k, int z) const {
+        return (static_cast<std::size_t>(b) * g_.phases + k) * g_.bins + z;
+    }
+    SamplerGrid g_;
+    std::vector<BinSums> bin_;
+    std::vector<PhaseSums> phase_;
+    std::vector<std::vector<double>> impulse_;
+    std::vector<int> cycles_;
+};
+
+} // namespace granshock::md

@@ -1,0 +1,182 @@
+// Bad situations give clear errors: unknown names, impossible geometry, a stalled run, and the
+// registries and limiters behave as documented.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "continuum/closures.hpp"
+#include "continuum/fv_scheme.hpp"
+#include "continuum/initial_state.hpp"
+#include "continuum/integrator.hpp"
+#include "continuum/limiters.hpp"
+#include "continuum/petsc_session.hpp"
+#include "continuum/solver.hpp"
+#include "shock/scene.hpp"
+
+namespace {
+
+using namespace granshock;
+using namespace granshock::continuum;
+
+Scene small_scene(std::vector<std::pair<std::string, std::string>> ov = {}) {
+    std::vector<std::pair<std::string, std::string>> base = {
+        {"continuum.cells", "60"}, {"sampling.transient_cycles", "0"}, {"sampling.cycles", "1"},
+        {"sampling.phases", "4"}, {"sampling.fine_phases", "10"}};
+    base.insert(base.end(), ov.begin(), ov.end());
+    return load_scene("shock-frictionless", base);
+}
+
+template <class E, class F>
+std::string message_of(F&& f) {
+    try {
+        f();
+    } catch (const E& e) {
+        return e.what();
+    }
+    return "(no exception)";
+}
+
+TEST(ContinuumErrors, UnknownNamesAreRejectedByName) {
+    Scene s = small_scene();
+    s.continuum.integrator = "rk45";
+    std::string m = message_of<std::invalid_argument>([&] { solve(s, RunControl{}); });
+    EXPECT_NE(m.find("continuum.integrator = \"rk45\""), std::string::npos) << m;
+    EXPECT_NE(m.find("sundials"), std::string::npos) << m;
+
+    s = small_scene();
+    s.continuum.limiter = "superbee2";
+    m = message_of<std::invalid_argument>([&] { solve(s, RunControl{}); });
+    EXPECT_NE(m.find("continuum.limiter = \"superbee2\""), std::string::npos) << m;
+    EXPECT_NE(m.find("minmod"), std::string::npos) << m;
+
+    s = small_scene();
+    s.continuum.plate_bc = "sticky";
+    m = message_of<std::invalid_argument>([&] { solve(s, RunControl{}); });
+    EXPECT_NE(m.find("continuum.plate_bc = \"sticky\""), std::string::npos) << m;
+}
+
+TEST(ContinuumErrors, ImpossibleGeometry) {
+    // A lid too low for the slab (bypassing the scene validator, which also rejects it).
+    Scene s = small_scene();
+    s.continuum.lid_height = 10.0;
+    const std::string m = message_of<std::invalid_argument>([&] { solve(s, RunControl{}); });
+    EXPECT_NE(m.find("does not fit below the lid"), std::string::npos) << m;
+
+    const std::unique_ptr<Closure> cl = make_closure(s);
+    SchemeSetup bad;
+    bad.cells = 3;
+    bad.length = 60;
+    bad.n_floor = 1e-6;
+    bad.limiter = find_limiter("minmod");
+    bad.gravity = [](double) { return -1.0; };
+    EXPECT_THROW(Semidiscretization(*cl, bad), std::invalid_argument);
+    bad.cells = 50;
+    bad.n_floor = 0.0;
+    EXPECT_THROW(Semidiscretization(*cl, bad), std::invalid_argument);
+}
+
+TEST(ContinuumErrors, StalledRunNamesPhaseCellAndState) {
+    const Scene s = small_scene();
+    SolveLimits lim;
+    lim.max_steps_per_cycle = 20;
+    const std::string m = message_of<std::runtime_error>([&] { solve(s, RunControl{}, StepObserver{}, lim); });
+    EXPECT_NE(m.find("continuum solver (sundials) failed"), std::string::npos) << m;
+    EXPECT_NE(m.find("cycle 0"), std::string::npos) << m;
+    EXPECT_NE(m.find("ft = "), std::string::npos) << m;
+    EXPECT_NE(m.find("more than 20 steps"), std::string::npos) << m;
+    EXPECT_NE(m.find("cell "), std::string::npos) << m;
+    EXPECT_NE(m.find("T = "), std::string::npos) << m;
+}
+
+TEST(ContinuumErrors, InadmissibleStatesAreRecoverableNotCrashes) {
+    const Scene s = small_scene();
+    const std::unique_ptr<Closure> cl = make_closure(s);
+    SchemeSetup ss;
+    ss.cells = 20;
+    ss.length = 60;
+    ss.n_floor = 1e-6;
+    ss.limiter = find_limiter("minmod");
+    ss.gravity = [](double) { return -1.0; };
+    const Semidiscretization sd(*cl, ss);
+    std::vector<double> U = settled_slab(sd, SlabSpec{s.depth()}), F(U.size());
+    EXPECT_TRUE(sd.rhs(0.0, U.data(), F.data()));
+    U[5 * 3 + 2] = 0.4 * U[5 * 3 + 1]; // E < kinetic energy: T < 0 in cell 5
+    U[5 * 3 + 1] = 3.0;
+    EXPECT_FALSE(sd.rhs(0.0, U.data(), F.data()));
+    EXPECT_EQ(sd.last_bad_state().cell, 5);
+    EXPECT_NE(sd.describe(sd.last_bad_state()).find("T <= 0 in cell 5"), std::string::npos) << sd.describe(sd.last_bad_state());
+    U = settled_slab(sd, SlabSpec{s.depth()});
+    U[0] = 0.66 * 6.0 / 3.141592653589793; // beyond random close packing
+    EXPECT_FALSE(sd.rhs(0.0, U.data(), F.data()));
+    EXPECT_NE(sd.describe(sd.last_bad_state()).find("nu >= nu_max"), std::string::npos);
+    U[0] = std::nan("");
+    EXPECT_FALSE(sd.rhs(0.0, U.data(), F.data()));
+    EXPECT_FALSE(sd.check(0.0, U.data()));
+}
+
+TEST(ContinuumErrors, IntegratorFailureIsReported) {
+    // A minimum step far above what the layer's acoustics allow: CVODE must give up with a reason.
+    const Scene s = small_scene();
+    const std::unique_ptr<Closure> cl = make_closure(s);
+    SchemeSetup ss;
+    ss.cells = 40;
+    ss.length = 60;
+    ss.n_floor = 1e-6;
+    ss.limiter = find_limiter("minmod");
+    ss.gravity = [](double) { return -4.0; };
+    const Semidiscretization sd(*cl, ss);
+    IntegratorSetup is;
+    is.U0 = settled_slab(sd, SlabSpec{s.depth(), 0.5, 1.0});
+    is.rtol = 1e-12;
+    is.atol = 1e-14;
+    is.dt_min = 0.5;
+    is.dt_max = 1.0;
+    auto integ = make_integrator("sundials", sd, is);
+    const std::string m = message_of<std::runtime_error>([&] { for (int k = 0; k < 100; ++k) integ->step(); });
+    EXPECT_NE(m.find("CVODE failed"), std::string::npos) << m;
+}
+
+TEST(ContinuumLimiters, RegistryAndTvdBound) {
+    const auto names = limiter_names();
+    for (const char* n : {"mc", "minmod", "vanleer"}) EXPECT_NE(std::find(names.begin(), names.end(), n), names.end());
+    EXPECT_THROW(find_limiter("nope"), std::invalid_argument);
+    const SlopeLimiter mm = find_limiter("minmod");
+    EXPECT_EQ(mm(1.0, 2.0), 1.0);
+    EXPECT_EQ(mm(-3.0, -2.0), -2.0);
+    EXPECT_EQ(mm(1.0, -2.0), 0.0);
+    EXPECT_EQ(find_limiter("mc")(1.0, 5.0), 2.0);
+    EXPECT_EQ(find_limiter("mc")(1.0, 1.5), 1.25);
+    EXPECT_DOUBLE_EQ(find_limiter("vanleer")(1.0, 3.0), 1.5);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-2.0, 2.0);
+    for (const auto& n : names) {
+        const SlopeLimiter L = find_limiter(n);
+        for (int k = 0; k < 10000; ++k) {
+            const double a = u(rng), b = u(rng), s = L(a, b);
+            if (a * b <= 0) EXPECT_EQ(s, 0.0) << n;
+            else {
+                EXPECT_GE(s * a, 0.0) << n;
+                EXPECT_LE(std::abs(s), 2.0 * std::min(std::abs(a), std::abs(b)) * (1 + 1e-15)) << n;
+            }
+        }
+    }
+    register_limiter("test-zero", [](double, double) { return 0.0; });
+    EXPECT_EQ(find_limiter("test-zero")(1.0, 1.0), 0.0);
+}
+
+TEST(ContinuumIntegrators, RegistryNamesAllBackends) {
+    const auto n = integrator_names();
+    for (const char* k : {"explicit", "petsc", "sundials"}) EXPECT_NE(std::find(n.begin(), n.end(), k), n.end());
+}
+
+TEST(ContinuumPetsc, SessionIsIdempotent) {
+    ensure_petsc();
+    PetscSession inner; // PETSc is already up: this session must not own (or finalise) it
+    EXPECT_FALSE(inner.owns());
+    EXPECT_GE(petsc_size(), 1);
+}
+
+} // namespace

@@ -1,0 +1,252 @@
+// The MD engine's core, deterministic tier: the calendar, the generator, conservation laws in
+// closed systems, checking mode, bad input and stall detection.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "md/engine.hpp"
+#include "md/event_queue.hpp"
+#include "md/initial_state.hpp"
+#include "md/rng.hpp"
+
+using namespace granshock;
+using namespace granshock::md;
+
+namespace {
+
+// A closed box: sidewalls in x and y, the plate at rest (A = 0) as the floor, gravity on.
+EngineConfig closed_box(int n, double L, CollisionParams gg, CollisionParams gw) {
+    EngineConfig c;
+    c.grains = n;
+    c.lx = c.ly = L;
+    c.wall_x = c.wall_y = true;
+    c.amplitude = 0.0;
+    c.omega = 1.0;
+    c.grain_grain = gg;
+    c.grain_wall = gw;
+    c.grid_height = 30;
+    return c;
+}
+
+template <bool F>
+InitialState hot_layer(const EngineConfig& c, std::uint64_t seed, double speed) {
+    Rng rng(seed);
+    InitialState s = random_layer(c, rng);
+    for (auto& v : s.v) v *= speed / 0.1;
+    if (F) {
+        s.w.resize(s.r.size());
+        for (auto& w : s.w) w = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+    }
+    return s;
+}
+
+} // namespace
+
+// Both calendars against a brute-force minimum, with ties, infinities, and times that move both
+// ways (a re-prediction can be earlier or later than the old event, never before the last pop).
+template <class Q>
+void queue_against_brute_force() {
+    Q q;
+    const int n = 257;
+    q.init(n);
+    std::vector<double> t(n, std::numeric_limits<double>::infinity());
+    Rng rng(7);
+    double now = 0;
+    for (int step = 0; step < 40000; ++step) {
+        const int i = (step % 3 == 0) ? q.top() : static_cast<int>(rng.next() % n);
+        double v = now + std::floor(rng.uniform() * 50.0) * 0.01;
+        if (rng.uniform() < 0.05) v = std::numeric_limits<double>::infinity();
+        t[static_cast<std::size_t>(i)] = v;
+        q.update(i, v);
+        int best = 0;
+        for (int k = 1; k < n; ++k)
+            if (t[static_cast<std::size_t>(k)] < t[static_cast<std::size_t>(best)]) best = k;
+        ASSERT_EQ(q.top_time(), t[static_cast<std::size_t>(best)]);
+        if (std::isfinite(t[static_cast<std::size_t>(best)])) {
+            ASSERT_EQ(q.top(), best);
+        }
+        ASSERT_EQ(q.time_of(i), v);
+        if (step % 3 == 0 && std::isfinite(q.top_time())) now = q.top_time(); // the clock follows pops
+        if (step % 5000 == 4999) { // rebase, as the engine does once a cycle
+            q.shift(now);
+            for (auto& x : t) x -= now;
+            now = 0;
+        }
+    }
+}
+
+TEST(MdEngineQueue, HeapAgreesWithBruteForce) { queue_against_brute_force<HeapQueue>(); }
+TEST(MdEngineQueue, BucketQueueAgreesWithBruteForce) { queue_against_brute_force<BucketQueue>(); }
+
+TEST(MdEngineRng, PortableAndUniform) {
+    Rng a(2004), b(2004), c(2005);
+    bool differs = false;
+    double sum = 0;
+    for (int k = 0; k < 100000; ++k) {
+        const double x = a.uniform();
+        ASSERT_EQ(x, b.uniform());
+        ASSERT_GE(x, 0.0);
+        ASSERT_LT(x, 1.0);
+        differs |= x != c.uniform();
+        sum += x;
+    }
+    EXPECT_TRUE(differs);
+    // Mean of 1e5 uniforms: 0.5 +- 0.0009 (1 sigma); 5 sigma tolerance.
+    EXPECT_NEAR(sum / 100000, 0.5, 0.0046);
+    // xoshiro256** from splitmix64(0): the reference first output of this seeding, fixed forever.
+    Rng z(0);
+    std::uint64_t sm = 0;
+    std::uint64_t s0 = splitmix64(sm), s1 = splitmix64(sm);
+    (void)s0;
+    const std::uint64_t expect = ((s1 * 5) << 7 | (s1 * 5) >> 57) * 9;
+    EXPECT_EQ(z.next(), expect);
+}
+
+TEST(MdEngineCube, ElasticEnergyAndMomentumConservedOverAMillionCollisions) {
+    const EngineConfig c = EngineConfig::cube(256, 0.30, 11);
+    Rng rng(11);
+    const InitialState s = cube_lattice(c, rng, 1.0);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    const double E0 = e.kinetic_energy(0.0);
+    const Vec3 P0 = e.momentum(0.0);
+    while (e.counters().pair_collisions < 1000000) e.run_events(100000);
+    const double t = e.now();
+    const double E1 = e.kinetic_energy(t);
+    const Vec3 P1 = e.momentum(t);
+    EXPECT_LT(std::abs(E1 - E0) / E0, 1e-10);
+    EXPECT_LT(norm(P1 - P0), 1e-10);
+    EXPECT_NEAR(E0, 1.5 * 256, 1e-9); // the lattice start is scaled to T = 1 exactly
+    EXPECT_LE(e.counters().deepest_overlap, 1e-10);
+    EXPECT_LT(e.deepest_overlap_now(t), 1e-10);
+}
+
+TEST(MdEngineCube, CheckingModeRunsCleanAndCountsEvents) {
+    EngineConfig c = EngineConfig::cube(500, 0.45, 3);
+    c.check = true;
+    Rng rng(3);
+    const InitialState s = cube_lattice(c, rng, 1.0);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    EXPECT_EQ(e.run_events(50000), 50000);
+    const Counters& k = e.counters();
+    EXPECT_EQ(k.events, 50000);
+    EXPECT_EQ(k.events, k.pair_collisions + k.cell_crossings + k.stale_events + k.not_approaching);
+    EXPECT_GT(k.pair_collisions, 10000);
+    EXPECT_NO_THROW(e.check_all(e.now()));
+}
+
+TEST(MdEngineBox, ElasticSmoothGrainsUnderGravityConserveEnergy) {
+    const CollisionParams elastic{1.0, 0.0, -1.0};
+    const EngineConfig c = closed_box(200, 6.0, elastic, elastic);
+    const InitialState s = hot_layer<false>(c, 5, 2.0);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    const double E0 = e.total_energy(0.0);
+    const Vec3 P0 = e.momentum(0.0);
+    e.run_events(300000);
+    const double t = e.now();
+    EXPECT_GT(e.counters().plate_collisions, 1000);
+    EXPECT_GT(e.counters().wall_collisions, 1000);
+    EXPECT_GT(e.counters().pair_collisions, 100000);
+    EXPECT_LT(std::abs(e.total_energy(t) - E0) / E0, 1e-10);
+    // Gravity and the floor change p_z; the walls change p_x, p_y; nothing is conserved but energy.
+    (void)P0;
+    EXPECT_LT(e.deepest_overlap_now(t), 1e-9);
+}
+
+TEST(MdEngineBox, PerfectlyRoughElasticGrainsConserveEnergyWithSpin) {
+    // beta = 1 for every contact (mu huge, beta0 = 1): tangential motion reverses without loss, so
+    // translational + rotational + potential energy is conserved while spin is exchanged.
+    const CollisionParams rough{1.0, 1e9, 1.0};
+    const EngineConfig c = closed_box(150, 6.0, rough, rough);
+    const InitialState s = hot_layer<true>(c, 9, 2.0);
+    Engine<true> e(c);
+    e.set_state(s.r, s.v, s.w);
+    const double E0 = e.total_energy(0.0);
+    const double R0 = e.rotational_energy(0.0);
+    e.run_events(200000);
+    const double t = e.now();
+    EXPECT_LT(std::abs(e.total_energy(t) - E0) / E0, 1e-10);
+    EXPECT_NE(e.rotational_energy(t), R0); // spin really was exchanged
+    EXPECT_GT(e.counters().sticking_gg, 0);
+}
+
+TEST(MdEngineBox, InelasticEnergyBalanceCloses) {
+    // Frictional, inelastic grains on a vibrating plate with sidewalls: E(t) - E(0) must equal the
+    // plate's work minus all dissipation to round-off.
+    const CollisionParams gg{0.8, 0.5, 0.35}, gw{0.7, 0.3, 0.0};
+    EngineConfig c = closed_box(300, 8.0, gg, gw);
+    c.amplitude = 0.5;
+    c.omega = 2.0 * 3.14159265358979323846 * 0.4;
+    c.check = true;
+    Rng rng(21);
+    const InitialState s = random_layer(c, rng);
+    Engine<true> e(c);
+    e.set_state(s.r, s.v);
+    const double E0 = e.total_energy(0.0);
+    e.run_until(4 * c.period());
+    const double t = e.now();
+    const Counters& k = e.counters();
+    const double work = k.plate_work.value(), diss = k.dissipated_gg.value() + k.dissipated_gw.value();
+    EXPECT_GT(k.plate_collisions, 1000);
+    EXPECT_GT(diss, 0.0);
+    EXPECT_LT(std::abs(e.total_energy(t) - E0 - (work - diss)) / (std::abs(work) + diss), 1e-9);
+}
+
+TEST(MdEngineInput, BadStatesAreRejectedWithAMessage) {
+    const EngineConfig c = EngineConfig::cube(2, 0.01, 1);
+    Engine<false> e(c);
+    try {
+        e.set_state({{1, 1, 1}, {1.5, 1, 1}}, {{0, 0, 0}, {0, 0, 0}});
+        FAIL() << "overlap accepted";
+    } catch (const std::invalid_argument& err) {
+        EXPECT_NE(std::string(err.what()).find("overlap"), std::string::npos);
+    }
+    EXPECT_THROW(e.set_state({{1, 1, 1}}, {{0, 0, 0}}), std::invalid_argument);
+    EXPECT_THROW(e.set_state({{1, 1, 1}, {3, 3, std::nan("")}}, {{0, 0, 0}, {0, 0, 0}}), std::invalid_argument);
+    EXPECT_THROW(EngineConfig::cube(10, 0.9, 1), std::invalid_argument);
+    EngineConfig tiny = closed_box(1, 5, {}, {});
+    tiny.wall_x = false;
+    tiny.lx = 2.0;
+    EXPECT_THROW(Engine<false>{tiny}, std::invalid_argument);
+}
+
+TEST(MdEngineStall, TooManyEventsStopWithAClearMessage) {
+    const EngineConfig c = EngineConfig::cube(256, 0.3, 2);
+    Rng rng(2);
+    const InitialState s = cube_lattice(c, rng);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    try {
+        e.run_until(1e9, 1000);
+        FAIL() << "no stall reported";
+    } catch (const std::runtime_error& err) {
+        const std::string m = err.what();
+        EXPECT_NE(m.find("stalled"), std::string::npos) << m;
+        EXPECT_NE(m.find("sphere"), std::string::npos) << m;
+        EXPECT_NE(m.find("simulated time"), std::string::npos) << m;
+    }
+}
+
+TEST(MdEngineReorder, RenumberingKeepsTheStateAndThePhysics) {
+    const EngineConfig c = EngineConfig::cube(500, 0.4, 4);
+    Rng rng(4);
+    const InitialState s = cube_lattice(c, rng);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    e.run_events(20000);
+    const double t = e.now();
+    const double E = e.kinetic_energy(t);
+    const Vec3 P = e.momentum(t);
+    e.reorder();
+    EXPECT_NEAR(e.kinetic_energy(t), E, 1e-12 * E);
+    EXPECT_LT(norm(e.momentum(t) - P), 1e-11);
+    e.run_events(20000);
+    EXPECT_NEAR(e.kinetic_energy(e.now()), E, 1e-11 * E);
+    EXPECT_LT(e.deepest_overlap_now(e.now()), 1e-10);
+}

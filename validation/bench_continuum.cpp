@@ -1,0 +1,183 @@
+#include "validation/bench_continuum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "continuum/closures.hpp"
+#include "continuum/solver.hpp"
+#include "shock/scene.hpp"
+
+namespace granshock::validation {
+
+namespace {
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+
+std::string num(double v) { return fmt::format("{}", v); }
+
+Profile run(const std::string& scene, const Overrides& ov) { return continuum::solve(load_scene(scene, ov), RunControl{}); }
+
+Overrides base_overrides(const ContinuumBenchOptions& o, const std::string& integ, int cells, double rtol) {
+    return {{"continuum.integrator", integ}, {"continuum.cells", std::to_string(cells)},
+            {"continuum.rtol", num(rtol)}, {"continuum.atol", num(rtol * 1e-2)},
+            {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
+            {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)}};
+}
+
+} // namespace
+
+std::pair<double, double> profile_errors(const Profile& a, const Profile& b) {
+    if (a.P() != b.P() || a.Z() != b.Z() || a.nu.v.size() != b.nu.v.size())
+        throw std::invalid_argument("profile_errors: the profiles have different phase or z grids");
+    double enu = 0, eT = 0;
+    for (std::size_t k = 0; k < a.P(); ++k) {
+        double n1 = 0, d1 = 0, n2 = 0, d2 = 0;
+        for (std::size_t z = 0; z < a.Z(); ++z) {
+            n1 += std::abs(a.nu(k, z) - b.nu(k, z));
+            d1 += b.nu(k, z);
+            n2 += b.nu(k, z) * std::abs(a.T(k, z) - b.T(k, z));
+            d2 += b.nu(k, z) * b.T(k, z);
+        }
+        enu += d1 > 0 ? n1 / d1 : 0.0;
+        eT += d2 > 0 ? n2 / d2 : 0.0;
+    }
+    return {enu / a.P(), eT / a.P()};
+}
+
+std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
+    std::vector<ContinuumBenchRow> rows;
+    auto log = [&](const std::string& s) { if (o.log) o.log(s); };
+    for (const std::string& scene : o.scenes) {
+        log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
+        const Profile ref = run(scene, base_overrides(o, "sundials", o.reference_cells, o.reference_rtol));
+        ContinuumBenchRow rr;
+        rr.scene = scene;
+        rr.integrator = "sundials";
+        rr.cells = o.reference_cells;
+        rr.rtol = o.reference_rtol;
+        rr.cpu_per_cycle = ref.stats.at("cpu_seconds_per_cycle");
+        rr.wall_per_cycle = ref.stats.at("wall_seconds_per_cycle");
+        rr.steps = ref.stats.at("solver_steps");
+        rr.rhs_evals = ref.stats.at("solver_rhs_evals");
+        rr.jac_evals = ref.stats.at("solver_jac_evals");
+        rr.note = "reference";
+        rows.push_back(rr);
+        // Cost per cycle of each backend seen so far per cell, to skip hopeless runs (explicit, fine grids).
+        std::map<std::string, double> last_cost_per_cell2;
+        for (const std::string& integ : o.integrators) {
+            const std::vector<double> tols = integ == "explicit" ? std::vector<double>{o.rtols.front()} : o.rtols;
+            for (int cells : o.cells) {
+                for (double rtol : tols) {
+                    if (cells == o.reference_cells && integ == "sundials" && rtol == o.reference_rtol) continue;
+                    ContinuumBenchRow r;
+                    r.scene = scene;
+                    r.integrator = integ;
+                    r.cells = cells;
+                    r.rtol = integ == "explicit" ? 0.0 : rtol;
+                    const auto it = last_cost_per_cell2.find(integ);
+                    // Explicit cost grows like cells^3 (diffusive limit), implicit like cells^2 at worst.
+                    const double est = it == last_cost_per_cell2.end() ? 0.0 : it->second * cells * cells *
+                                                                               (integ == "explicit" ? cells : 1.0);
+                    if (est > o.max_seconds_per_cycle) {
+                        r.note = fmt::format("skipped: estimated {:.0f} s per cycle", est);
+                        rows.push_back(r);
+                        continue;
+                    }
+                    log(fmt::format("{}: {} {} cells rtol {}", scene, integ, cells, rtol));
+                    try {
+                        const Profile p = run(scene, base_overrides(o, integ, cells, rtol));
+                        const auto [enu, eT] = profile_errors(p, ref);
+                        r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
+                        r.wall_per_cycle = p.stats.at("wall_seconds_per_cycle");
+                        r.E_nu = enu;
+                        r.E_T = eT;
+                        r.steps = p.stats.at("solver_steps");
+                        r.rhs_evals = p.stats.at("solver_rhs_evals");
+                        r.jac_evals = p.stats.at("solver_jac_evals");
+                        const double c = r.cpu_per_cycle / (static_cast<double>(cells) * cells *
+                                                            (integ == "explicit" ? cells : 1.0));
+                        last_cost_per_cell2[integ] = std::max(last_cost_per_cell2[integ], c);
+                    } catch (const std::exception& e) {
+                        r.note = std::string("failed: ") + e.what();
+                    }
+                    rows.push_back(r);
+                }
+            }
+        }
+    }
+    return rows;
+}
+
+std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows) {
+    std::string s = fmt::format("{:<20} {:<9} {:>6} {:>8} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>7}  {}\n", "scene",
+                                "backend", "cells", "rtol", "cpu_ms/cyc", "wall_ms/cyc", "E_nu", "E_T", "steps",
+                                "rhs", "jac", "note");
+    for (const auto& r : rows)
+        s += fmt::format("{:<20} {:<9} {:>6} {:>8.0e} {:>12.1f} {:>12.1f} {:>9.2e} {:>9.2e} {:>9.0f} {:>9.0f} {:>7.0f}  {}\n",
+                         r.scene, r.integrator, r.cells, r.rtol, 1e3 * r.cpu_per_cycle, 1e3 * r.wall_per_cycle, r.E_nu,
+                         r.E_T, r.steps, r.rhs_evals, r.jac_evals, r.note);
+    return s;
+}
+
+std::vector<StressResult> stress_continuum(const StressOptions& o) {
+    std::vector<std::pair<std::string, Overrides>> cases;
+    for (double g : {1.2, 2.0, 3.0, 5.0, 8.0}) cases.push_back({fmt::format("gamma={}", g), {{"drive.gamma", num(g)}}});
+    for (double f : {0.15, 0.3, 0.6, 1.0}) cases.push_back({fmt::format("fstar={}", f), {{"drive.fstar", num(f)}}});
+    for (double e : {0.3, 0.6, 0.9, 0.99})
+        cases.push_back({fmt::format("e0={}", e), {{"grain_grain.e0", num(e)}, {"grain_wall.e0", num(e)}}});
+    // Depth H = N / (20 x 20): 2 .. 20 grains per area.
+    for (int N : {800, 2000, 4000, 8000})
+        cases.push_back({fmt::format("H={}", N / 400.0), {{"grains.count", std::to_string(N)}}});
+    for (int c : {60, 200, 800}) cases.push_back({fmt::format("cells={}", c), {{"continuum.cells", std::to_string(c)}}});
+    cases.push_back({"gamma=8,e0=0.3,cells=60", {{"drive.gamma", "8"}, {"grain_grain.e0", "0.3"}, {"grain_wall.e0", "0.3"},
+                                                 {"continuum.cells", "60"}}});
+    cases.push_back({"gamma=8,fstar=1,H=20", {{"drive.gamma", "8"}, {"drive.fstar", "1.0"}, {"grains.count", "8000"}}});
+    cases.push_back({"gamma=1.2,e0=0.99,fstar=0.15", {{"drive.gamma", "1.2"}, {"grain_grain.e0", "0.99"},
+                                                      {"grain_wall.e0", "0.99"}, {"drive.fstar", "0.15"}}});
+    cases.push_back({"frictional,two-temperature", {{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"}}});
+    cases.push_back({"inelastic plate", {{"continuum.plate_bc", "inelastic"}}});
+
+    std::vector<StressResult> out;
+    for (auto& [name, ov0] : cases) {
+        std::string scene = "shock-frictionless";
+        Overrides ov = {{"continuum.integrator", o.integrator}, {"continuum.cells", "200"},
+                        {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
+                        {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", "10"}};
+        for (auto& kv : ov0) {
+            if (kv.first == "__scene") scene = kv.second;
+            else ov.push_back(kv);
+        }
+        if (o.log) o.log("stress: " + name);
+        StressResult r;
+        r.name = name;
+        try {
+            const Profile p = run(scene, ov);
+            r.max_nu = p.stats.at("max_volume_fraction");
+            r.min_T = p.stats.at("min_temperature");
+            r.min_n = p.stats.at("min_density");
+            r.mass_drift = p.stats.at("mass_relative_drift");
+            r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
+            r.ok = r.max_nu < continuum::nu_max && r.min_T > 0 && r.min_n > 0 && r.mass_drift < 1e-12;
+            if (!r.ok) r.error = "a bound was violated";
+        } catch (const std::exception& e) {
+            r.error = e.what();
+        }
+        out.push_back(r);
+    }
+    return out;
+}
+
+std::string format_stress_continuum(const std::vector<StressResult>& rs) {
+    std::string s = fmt::format("{:<32} {:>4} {:>8} {:>10} {:>10} {:>10} {:>10}  {}\n", "case", "ok", "max_nu", "min_T",
+                                "min_n", "mass_drift", "cpu_s/cyc", "error");
+    for (const auto& r : rs)
+        s += fmt::format("{:<32} {:>4} {:>8.4f} {:>10.3e} {:>10.3e} {:>10.2e} {:>10.3f}  {}\n", r.name, r.ok ? "yes" : "NO",
+                         r.max_nu, r.min_T, r.min_n, r.mass_drift, r.cpu_per_cycle, r.error);
+    return s;
+}
+
+} // namespace granshock::validation

@@ -1,0 +1,68 @@
+#pragma once
+// Cost against error of the continuum solver (issue 4), and a stress sweep of its robustness.
+// `granshock bench continuum` calls bench_continuum() and prints format_bench_continuum().
+//
+// Error measures against a reference profile b (the finest, tightest run of the same scene), on the
+// common lab-frame z bins, averaged over the sampled phases:
+//   E_nu = int |nu_a - nu_b| dz / int nu_b dz,   E_T = int nu_b |T_a - T_b| dz / int nu_b T_b dz.
+// Cost: CPU and wall seconds per cycle (solve()'s own statistics; the machine is shared, so CPU time
+// is the robust number).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "shock/profile.hpp"
+
+namespace granshock::validation {
+
+struct ContinuumBenchOptions {
+    std::vector<std::string> scenes = {"shock-frictionless", "shock-frictional"};
+    std::vector<std::string> integrators = {"sundials", "petsc", "explicit"};
+    std::vector<int> cells = {100, 200, 400, 800, 1600, 3200};
+    std::vector<double> rtols = {1e-3, 1e-4, 1e-5}; // implicit backends; explicit runs once per grid
+    int reference_cells = 3200;                     // reference: sundials at rtol 1e-7 on this grid
+    double reference_rtol = 1e-7;
+    int transient_cycles = 4;
+    int cycles = 2;
+    int phases = 20;
+    // Skip runs whose estimated cost exceeds this many CPU seconds per cycle (explicit on fine grids).
+    double max_seconds_per_cycle = 30.0;
+    std::function<void(const std::string&)> log; // progress lines (may be empty)
+};
+
+struct ContinuumBenchRow {
+    std::string scene, integrator;
+    int cells = 0;
+    double rtol = 0;
+    double cpu_per_cycle = 0, wall_per_cycle = 0;
+    double E_nu = 0, E_T = 0;
+    double steps = 0, rhs_evals = 0, jac_evals = 0;
+    std::string note; // "reference", "skipped: ...", "failed: ..."
+};
+
+// E_nu and E_T of a against b (same scene grids); throws std::invalid_argument on mismatched grids.
+std::pair<double, double> profile_errors(const Profile& a, const Profile& b);
+
+std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& options);
+std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows);
+
+// Robustness sweep: Gamma, f*, e0, depth H and grid varied one at a time around the frictionless
+// default scene (plus a few combined extremes); each case runs a few cycles with the given backend and
+// passes if the run completes with no NaN, n > 0, T > 0, nu < nu_max and mass exact at every step.
+struct StressOptions {
+    std::string integrator = "sundials";
+    int transient_cycles = 1, cycles = 1;
+    std::function<void(const std::string&)> log;
+};
+
+struct StressResult {
+    std::string name;       // e.g. "gamma=8"
+    bool ok = false;
+    double max_nu = 0, min_T = 0, min_n = 0, mass_drift = 0, cpu_per_cycle = 0;
+    std::string error;      // the solver's message when !ok
+};
+
+std::vector<StressResult> stress_continuum(const StressOptions& options);
+std::string format_stress_continuum(const std::vector<StressResult>& results);
+
+} // namespace granshock::validation

@@ -1,0 +1,137 @@
+#include "validation/bench_md.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <stdexcept>
+
+#include "md/engine.hpp"
+#include "md/initial_state.hpp"
+#include "shock/scene.hpp"
+
+namespace granshock::validation {
+
+namespace {
+
+using md::Engine;
+using md::EngineConfig;
+
+struct Timer {
+    std::chrono::steady_clock::time_point w0 = std::chrono::steady_clock::now();
+    std::clock_t c0 = std::clock();
+    double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count(); }
+    double cpu() const { return static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC; }
+};
+
+template <bool F>
+void finish(MdBenchResult& r, const Engine<F>& e, const md::Counters& k0, const Timer& t) {
+    const md::Counters& k = e.counters();
+    r.wall_seconds = t.wall();
+    r.cpu_seconds = t.cpu();
+    r.collisions = static_cast<double>((k.pair_collisions + k.plate_collisions + k.wall_collisions) -
+                                       (k0.pair_collisions + k0.plate_collisions + k0.wall_collisions));
+    r.events = static_cast<double>(k.events - k0.events);
+    r.collisions_per_second = r.cpu_seconds > 0 ? r.collisions / r.cpu_seconds : 0;
+    r.collisions_per_wall_second = r.wall_seconds > 0 ? r.collisions / r.wall_seconds : 0;
+    r.us_per_collision = r.collisions > 0 ? 1e6 * r.cpu_seconds / r.collisions : 0;
+    r.us_per_event = r.events > 0 ? 1e6 * r.cpu_seconds / r.events : 0;
+    r.bytes_per_particle = e.bytes_per_particle();
+    r.friction = F;
+}
+
+// Whole cycles of the plate scene, as simulate() runs them (reorder, run, rebase), no sampling.
+template <bool F>
+void cycles(Engine<F>& e, int n) {
+    const double T = e.config().period();
+    for (int c = 0; c < n; ++c) {
+        e.reorder();
+        e.run_until(T);
+        e.rebase(T);
+    }
+}
+
+template <bool F>
+MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int measure) {
+    const EngineConfig cfg = EngineConfig::from_scene(s);
+    Engine<F> e(cfg);
+    md::Rng rng(cfg.seed);
+    const md::InitialState init = md::random_layer(cfg, rng);
+    e.set_state(init.r, init.v, init.w);
+    cycles(e, warm);
+    const md::Counters k0 = e.counters();
+    const Timer t;
+    cycles(e, measure);
+    MdBenchResult r;
+    r.name = name;
+    r.grains = s.grains;
+    finish(r, e, k0, t);
+    r.seconds_per_cycle = r.cpu_seconds / measure;
+    return r;
+}
+
+MdBenchResult bench_cube(const std::string& name, int n, double warm_per_grain, double measure_per_grain) {
+    const EngineConfig cfg = EngineConfig::cube(n, 0.45, 2022);
+    Engine<false> e(cfg);
+    md::Rng rng(cfg.seed);
+    const md::InitialState init = md::cube_lattice(cfg, rng, 1.0);
+    e.set_state(init.r, init.v);
+    // Melt the lattice, then renumber along the cells for locality, as a long run would.
+    e.run_events(static_cast<long long>(warm_per_grain * n));
+    e.reorder();
+    const md::Counters k0 = e.counters();
+    const Timer t;
+    e.run_events(static_cast<long long>(measure_per_grain * n));
+    MdBenchResult r;
+    r.name = name;
+    r.grains = n;
+    finish(r, e, k0, t);
+    return r;
+}
+
+Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
+    return load_scene(base, {{"grains.count", std::to_string(grains)},
+                             {"box.lx", std::to_string(L)},
+                             {"box.ly", std::to_string(L)},
+                             {"drive.fstar", std::to_string(fstar)}});
+}
+
+} // namespace
+
+std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
+    static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "layer-181390", "cube-4000", "cube-171500"};
+    const std::vector<std::string>& names = o.cases.empty() ? all : o.cases;
+    for (const auto& n : names) {
+        bool known = false;
+        for (const auto& a : all) known |= a == n;
+        if (!known) throw std::invalid_argument("bench md: unknown case '" + n + "' (known: shock-frictional, shock-frictionless, layer-181390, cube-4000, cube-171500)");
+    }
+    std::vector<MdBenchResult> out;
+    for (const auto& n : names) {
+        if (o.log) o.log("bench md: " + n);
+        if (n == "shock-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
+        else if (n == "shock-frictionless") out.push_back(bench_scene<false>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
+        else if (n == "layer-181390") out.push_back(bench_scene<true>(n, layer_scene("shock-frictional", 181390, 200.0, 0.27), 1, 1));
+        else if (n == "cube-4000") out.push_back(bench_cube(n, 4000, 200, o.quick ? 200 : 1000));
+        else out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 60));
+        if (o.log) o.log(format_bench_md({out.back()}));
+    }
+    return out;
+}
+
+std::string format_bench_md(const std::vector<MdBenchResult>& rs) {
+    std::string s;
+    char b[512];
+    for (const auto& r : rs) {
+        std::snprintf(b, sizeof b,
+                      "%-20s N=%-7d %-12s %11.0f collisions  %6.3f M/s (cpu)  %6.3f M/s (wall)  %6.3f us/collision  "
+                      "%6.3f us/event  %5.2f events/collision  %6.1f bytes/particle  %7.2f s/cycle\n",
+                      r.name.c_str(), r.grains, r.friction ? "frictional" : "frictionless", r.collisions,
+                      r.collisions_per_second / 1e6, r.collisions_per_wall_second / 1e6, r.us_per_collision,
+                      r.us_per_event, r.collisions > 0 ? r.events / r.collisions : 0.0, r.bytes_per_particle,
+                      r.seconds_per_cycle);
+        s += b;
+    }
+    return s;
+}
+
+} // namespace granshock::validation

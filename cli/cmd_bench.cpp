@@ -1,17 +1,58 @@
-// granshock bench: benchmarks of run time against error for both engines.
+// granshock bench: the benchmarks. MD: collisions per second, microseconds per collision and bytes per
+// particle on the issue's cases. Continuum: run time per cycle against the error of nu and T, for each
+// backend over a ladder of grids and tolerances. Also the continuum stability sweep.
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "validation/bench_continuum.hpp"
+#include "validation/bench_md.hpp"
 
 namespace granshock::cli {
 
 Runner add_bench_command(CLI::App& app) {
-    auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates, continuum run time against error");
+    auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates and memory; continuum run time against error; "
+                                            "the continuum stability sweep (continuum-stress)");
     auto what = std::make_shared<std::string>("all");
-    cmd->add_option("what", *what, "md, continuum or all")->check(CLI::IsMember({"md", "continuum", "all"}))->capture_default_str();
-    return [what]() -> int {
-        fmt::print(stderr, "granshock bench {}: the benchmarks are not built yet (issues 3, 4, 5)\n", *what);
-        return 1;
+    auto quick = std::make_shared<bool>(false);
+    auto cases = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("what", *what, "md, continuum, continuum-stress or all")
+        ->check(CLI::IsMember({"md", "continuum", "continuum-stress", "all"}))
+        ->capture_default_str();
+    cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
+    cmd->add_option("--case", *cases, "MD cases to run (shock-frictional, shock-frictionless, layer-181390, cube-4000, "
+                                      "cube-171500); default all");
+    return [what, quick, cases]() -> int {
+        auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+        if (*what == "md" || *what == "all") {
+            validation::MdBenchOptions o;
+            o.cases = *cases;
+            o.quick = *quick;
+            o.log = log;
+            fmt::print("{}\n", validation::format_bench_md(validation::bench_md(o)));
+        }
+        if (*what == "continuum" || *what == "all") {
+            validation::ContinuumBenchOptions o;
+            if (*quick) {
+                o.cells = {100, 200};
+                o.rtols = {1e-3};
+                o.reference_cells = 400;
+                o.transient_cycles = 1;
+                o.cycles = 1;
+            }
+            o.log = log;
+            fmt::print("{}\n", validation::format_bench_continuum(validation::bench_continuum(o)));
+        }
+        if (*what == "continuum-stress") {
+            validation::StressOptions o;
+            o.log = log;
+            const auto res = validation::stress_continuum(o);
+            fmt::print("{}\n", validation::format_stress_continuum(res));
+            for (const auto& r : res)
+                if (!r.ok) return 1;
+        }
+        return 0;
     };
 }
 

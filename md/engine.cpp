@@ -6,6 +6,7 @@
 #include <numeric>
 #include <string>
 
+#include "md/bytes.hpp"
 #include "md/collision.hpp"
 #include "md/roots.hpp"
 
@@ -818,6 +819,105 @@ void Engine<F>::reorder() {
     }
     queue_.init(n_);
     for (int i = 0; i < n_; ++i) predict(i);
+}
+
+void save_counters(ByteWriter& w, const Counters& k) {
+    for (long long x : {k.events, k.pair_collisions, k.plate_collisions, k.wall_collisions, k.cell_crossings,
+                        k.stale_events, k.zero_delay_events, k.not_approaching, k.soft_plate_contacts, k.tc_firings,
+                        k.sticking_gg, k.sticking_gw})
+        w.put(x);
+    w.put(k.deepest_overlap);
+    w.put(k.widest_gap);
+    for (const CompensatedSum* c : {&k.plate_work, &k.plate_impulse, &k.dissipated_gg, &k.dissipated_gw}) {
+        w.put(c->sum);
+        w.put(c->c);
+    }
+}
+
+Counters load_counters(ByteReader& r) {
+    Counters k;
+    for (long long* x : {&k.events, &k.pair_collisions, &k.plate_collisions, &k.wall_collisions, &k.cell_crossings,
+                         &k.stale_events, &k.zero_delay_events, &k.not_approaching, &k.soft_plate_contacts,
+                         &k.tc_firings, &k.sticking_gg, &k.sticking_gw})
+        r.get(*x, "counters");
+    r.get(k.deepest_overlap, "counters");
+    r.get(k.widest_gap, "counters");
+    for (CompensatedSum* c : {&k.plate_work, &k.plate_impulse, &k.dissipated_gg, &k.dissipated_gw}) {
+        r.get(c->sum, "counters");
+        r.get(c->c, "counters");
+    }
+    return k;
+}
+
+template <bool F>
+void Engine<F>::save_state(ByteWriter& w) const {
+    w.put(static_cast<std::int32_t>(n_));
+    w.put(static_cast<std::uint8_t>(F));
+    w.put(static_cast<std::uint8_t>(cfg_.tc > 0));
+    w.put(now_);
+    w.put(same_time_run_);
+    // Field by field: the padding of the cache-line struct must not reach the file.
+    for (int i = 0; i < n_; ++i) {
+        const Particle& p = part_[static_cast<std::size_t>(i)];
+        const Event& e = ev_[static_cast<std::size_t>(i)];
+        w.put(p.r.x); w.put(p.r.y); w.put(p.r.z); w.put(p.t);
+        w.put(p.v.x); w.put(p.v.y); w.put(p.v.z);
+        w.put(static_cast<std::int32_t>(p.cell));
+        w.put(p.count);
+        w.put(static_cast<std::int32_t>(e.partner));
+        w.put(e.partner_count);
+        w.put(static_cast<std::uint8_t>(e.type));
+        w.put(static_cast<std::uint8_t>(e.after_plate));
+        if constexpr (F) {
+            const Vec3& s = spin_[static_cast<std::size_t>(i)];
+            w.put(s.x); w.put(s.y); w.put(s.z);
+        }
+        if (cfg_.tc > 0) w.put(t_last_[static_cast<std::size_t>(i)]);
+    }
+    save_counters(w, ctr_);
+}
+
+template <bool F>
+void Engine<F>::load_state(ByteReader& r) {
+    const auto n = r.get<std::int32_t>("engine size");
+    const auto f = r.get<std::uint8_t>("engine path");
+    const auto tc = r.get<std::uint8_t>("engine TC flag");
+    if (n != n_ || f != static_cast<std::uint8_t>(F) || tc != static_cast<std::uint8_t>(cfg_.tc > 0))
+        throw std::runtime_error("md engine: saved state is for " + std::to_string(n) + " grains (" +
+                                 (f ? "frictional" : "frictionless") + "), this engine has " + std::to_string(n_) +
+                                 (F ? " (frictional)" : " (frictionless)"));
+    now_ = r.get<double>("clock");
+    same_time_run_ = r.get<long long>("clock");
+    const int ncell = static_cast<int>(head_.size());
+    std::fill(head_.begin(), head_.end(), -1);
+    for (int i = 0; i < n_; ++i) {
+        Particle& p = part_[static_cast<std::size_t>(i)];
+        Event& e = ev_[static_cast<std::size_t>(i)];
+        const char* what = "particles";
+        r.get(p.r.x, what); r.get(p.r.y, what); r.get(p.r.z, what); r.get(p.t, what);
+        r.get(p.v.x, what); r.get(p.v.y, what); r.get(p.v.z, what);
+        const int cell = r.get<std::int32_t>(what);
+        p.count = r.get<std::uint32_t>(what);
+        e.partner = r.get<std::int32_t>(what);
+        e.partner_count = r.get<std::uint32_t>(what);
+        const auto type = r.get<std::uint8_t>(what);
+        e.after_plate = r.get<std::uint8_t>(what) != 0;
+        if (cell < 0 || cell >= ncell || e.partner < -1 || e.partner >= n_ ||
+            type > static_cast<std::uint8_t>(EventType::cross_zhi))
+            throw std::runtime_error("md engine: saved state of particle " + std::to_string(i) + " is invalid");
+        e.type = static_cast<EventType>(type);
+        if constexpr (F) {
+            Vec3& s = spin_[static_cast<std::size_t>(i)];
+            r.get(s.x, what); r.get(s.y, what); r.get(s.z, what);
+        }
+        if (cfg_.tc > 0) r.get(t_last_[static_cast<std::size_t>(i)], what);
+        cell_insert(i, cell);
+    }
+    const Counters saved = load_counters(r);
+    queue_.init(n_);
+    for (int i = 0; i < n_; ++i) predict(i);
+    // Rebuilding the calendar is not part of the run's history (predict counts zero-delay events).
+    ctr_ = saved;
 }
 
 template class Engine<false>;

@@ -68,6 +68,12 @@ struct Counters {
     CompensatedSum dissipated_gw;     // energy lost at the plate and the sidewalls
 };
 
+class ByteWriter;
+class ByteReader;
+// Bit-exact (de)serialization of the counters, for restart files and replica merging.
+void save_counters(ByteWriter& w, const Counters& k);
+Counters load_counters(ByteReader& r);
+
 template <bool Friction>
 class Engine {
 public:
@@ -93,6 +99,15 @@ public:
     // Subtract dt from every time (particles, calendar, clock). In plate mode dt must be a whole
     // number of periods so the plate phase is unchanged; the caller guarantees it.
     void rebase(double dt);
+
+    // The complete dynamic state (particles, spins, own times, collision counters, per-particle
+    // event flags, TC times, clock, counters), bit-exact. The calendar is not stored: load_state
+    // rebuilds it by predicting every particle afresh, which is deterministic from the state. A run
+    // that is resumed at a point where the uninterrupted run also re-predicts everything (the cycle
+    // boundary, where the driver calls reorder()) therefore follows the same path bitwise.
+    // load_state throws std::runtime_error if the data is for another engine size or is truncated.
+    void save_state(ByteWriter& w) const;
+    void load_state(ByteReader& r);
 
     // Plate impulses are added to bins[floor(F * phase)] while `bins` is set (nullptr = off).
     void set_impulse_sink(std::vector<double>* bins) { impulse_bins_ = bins; }

@@ -1,6 +1,9 @@
 #include "md/sampler.hpp"
 
 #include <functional>
+#include <string>
+
+#include "md/bytes.hpp"
 #include <stdexcept>
 
 namespace granshock::md {
@@ -175,6 +178,72 @@ double Sampler::fraction_outside() const {
         out += p.outside;
     }
     return n > 0 ? out / n : 0.0;
+}
+
+void Sampler::save(ByteWriter& w) const {
+    w.put(static_cast<std::int32_t>(g_.phases));
+    w.put(static_cast<std::int32_t>(g_.bins));
+    w.put(static_cast<std::int32_t>(g_.fine_phases));
+    w.put(static_cast<std::int32_t>(g_.blocks));
+    for (const BinSums& b : bin_) {
+        w.put(b.n); w.put(b.vx); w.put(b.vy); w.put(b.vz); w.put(b.v2); w.put(b.w2);
+    }
+    for (const PhaseSums& p : phase_) {
+        w.put(p.n); w.put(p.z); w.put(p.ke); w.put(p.rot); w.put(p.outside);
+    }
+    for (const auto& v : impulse_) w.put_vector(v);
+    w.put_vector(cycles_);
+}
+
+void Sampler::load(ByteReader& r) {
+    const int P = r.get<std::int32_t>("sampler grid"), Z = r.get<std::int32_t>("sampler grid"),
+              F = r.get<std::int32_t>("sampler grid"), B = r.get<std::int32_t>("sampler grid");
+    if (P != g_.phases || Z != g_.bins || F != g_.fine_phases || B != g_.blocks)
+        throw std::runtime_error("md sampler: saved accumulators have " + std::to_string(P) + " phases, " +
+                                 std::to_string(Z) + " bins, " + std::to_string(F) + " fine phases and " +
+                                 std::to_string(B) + " blocks; this run has " + std::to_string(g_.phases) + ", " +
+                                 std::to_string(g_.bins) + ", " + std::to_string(g_.fine_phases) + " and " +
+                                 std::to_string(g_.blocks));
+    const char* what = "sampler accumulators";
+    for (BinSums& b : bin_) {
+        r.get(b.n, what); r.get(b.vx, what); r.get(b.vy, what); r.get(b.vz, what); r.get(b.v2, what); r.get(b.w2, what);
+    }
+    for (PhaseSums& p : phase_) {
+        r.get(p.n, what); r.get(p.z, what); r.get(p.ke, what); r.get(p.rot, what); r.get(p.outside, what);
+    }
+    for (auto& v : impulse_) {
+        auto x = r.get_vector<double>(what);
+        if (x.size() != v.size()) throw std::runtime_error("md sampler: saved impulse bins have the wrong size");
+        v = std::move(x);
+    }
+    auto c = r.get_vector<int>(what);
+    if (c.size() != cycles_.size()) throw std::runtime_error("md sampler: saved cycle counts have the wrong size");
+    cycles_ = std::move(c);
+}
+
+Sampler Sampler::concat(const std::vector<Sampler>& parts) {
+    if (parts.empty()) throw std::invalid_argument("md sampler: nothing to merge");
+    SamplerGrid g = parts.front().g_;
+    g.blocks = 0;
+    for (const Sampler& s : parts) {
+        const SamplerGrid& h = s.g_;
+        if (h.phases != g.phases || h.bins != g.bins || h.fine_phases != g.fine_phases || h.bin_width != g.bin_width ||
+            h.area != g.area || h.period != g.period || h.grains != g.grains || h.spin != g.spin)
+            throw std::invalid_argument("md sampler: replicas to merge have different sampling grids");
+        g.blocks += h.blocks;
+    }
+    Sampler out(g);
+    out.bin_.clear();
+    out.phase_.clear();
+    out.impulse_.clear();
+    out.cycles_.clear();
+    for (const Sampler& s : parts) {
+        out.bin_.insert(out.bin_.end(), s.bin_.begin(), s.bin_.end());
+        out.phase_.insert(out.phase_.end(), s.phase_.begin(), s.phase_.end());
+        out.impulse_.insert(out.impulse_.end(), s.impulse_.begin(), s.impulse_.end());
+        out.cycles_.insert(out.cycles_.end(), s.cycles_.begin(), s.cycles_.end());
+    }
+    return out;
 }
 
 } // namespace granshock::md

@@ -21,6 +21,9 @@
 
 namespace granshock::md {
 
+class ByteWriter;
+class ByteReader;
+
 struct SamplerGrid {
     int phases = 1;       // P
     int bins = 1;         // Z
@@ -67,6 +70,16 @@ public:
 
     // Fill the profile's fields (phase, z, nu, w, T, Theta, errors, plate pressure, z_cm, energies).
     void fill(Profile& out) const;
+    // Bit-exact (de)serialization of every accumulator (restart files, replicas across MPI ranks).
+    // load() requires the same grid and throws std::runtime_error otherwise or on truncated data.
+    void save(ByteWriter& w) const;
+    void load(ByteReader& r);
+    // Independent replicas as further blocks: a sampler whose blocks are those of `parts`, in order
+    // (part 0's blocks first). All parts must share one grid apart from the block count. Exact: the
+    // sums are copied, so the merge is a pure function of the parts and their order.
+    static Sampler concat(const std::vector<Sampler>& parts);
+    const SamplerGrid& grid() const { return g_; }
+
     // Pooled ratio of rotational to translational kinetic energy over all samples.
     double rot_to_trans_ke() const;
     // Fraction of grain samples outside [0, z_max).

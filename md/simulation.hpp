@@ -3,15 +3,46 @@
 // scene (frictional or frictionless path, chosen at compile time by the scene), places the grains,
 // runs sampling.transient_cycles cycles, then averages sampling.cycles cycles and returns the profile
 // (engine = "md"). Deterministic: the same scene and seed give bitwise-identical fields and counters
-// (only the timing stats wall_seconds and collisions_per_second vary). Physics only; no I/O.
+// (only the timing stats wall_seconds and collisions_per_second vary).
+//
+// Replicas. Under `mpiexec -n K` (MPI initialised already, or the process was started by an MPI
+// launcher) each rank r runs replica r of the whole scene with seed replica_seed(md.seed, r); their
+// accumulators are gathered onto rank 0 in rank order and merged exactly: each replica's md.blocks
+// blocks become further independent blocks (K * md.blocks in all), so error bars shrink ~ 1/sqrt(K).
+// Rank 0 returns the merged profile, other ranks their own replica's. simulate_replicas() runs the
+// same replicas one after another in one process and calls the same merge, so both give bitwise the
+// same profile (timing stats aside). Stats: "replicas" = K; counts are summed over replicas,
+// energy_balance_residual and deepest_overlap are maxima, wall_seconds is the largest replica's.
+//
+// Checkpoints. With control.checkpoint_every = N > 0 the state of every replica (engine state,
+// sampler accumulators, cycle index, loop bookkeeping; see md/checkpoint.hpp for the file) is written
+// atomically to control.checkpoint_path after every N-th cycle; control.resume_path continues such a
+// run. The checkpoint is taken at the cycle boundary where the driver renumbers the particles and
+// re-predicts every event anyway (Engine::reorder), and the calendar is rebuilt from the state on
+// load, so a resumed run is bitwise identical to the uninterrupted one (timing stats aside).
+//
+// MPI: MPI_Init is called only if MPI is not initialised and the process was started by a launcher
+// (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE in the environment); it is then finalised at exit,
+// or the job is aborted if this process failed (so that no rank waits forever on a failed partner).
+#include <cstdint>
+
 #include "shock/profile.hpp"
 #include "shock/run_control.hpp"
 #include "shock/scene.hpp"
 
 namespace granshock::md {
 
-// Throws std::invalid_argument for a scene the engine cannot hold and std::runtime_error (naming
-// particles and simulated time) when the run stalls, overlaps past md.max_overlap or fails a check.
+// Throws std::invalid_argument for a scene the engine cannot hold, std::runtime_error (naming
+// particles and simulated time) when the run stalls, overlaps past md.max_overlap or fails a check,
+// and InputError for a restart file that is corrupt or for another scene (or replica count).
 Profile simulate(const Scene& scene, const RunControl& control);
+
+// Replicas first, ..., first + count - 1 run one after another in this process, merged as under
+// MPI. Checkpointing is not offered here (control's checkpoint and resume fields must be empty).
+Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count);
+
+// The seed of replica r: md.seed itself for r = 0 (a single run is the plain run), and for r > 0 the
+// splitmix64 output from the state md.seed XOR (r * 0xd1b54a32d192ed03).
+std::uint64_t replica_seed(std::uint64_t seed, int replica);
 
 } // namespace granshock::md

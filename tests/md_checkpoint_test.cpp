@@ -1,0 +1,191 @@
+// Restart files in-process: a run stopped at a cycle boundary (the progress callback throws right
+// after the checkpoint of that cycle is on disk, as a kill would leave it) and resumed gives the
+// uninterrupted run's profile bitwise; checkpointing itself does not change the run; damaged files,
+// files for another scene and files that are not checkpoints are clear errors naming the problem.
+// (The SIGKILL of a real `granshock md` process is tests/cli_md_checkpoint_test.cpp.)
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "md/checkpoint.hpp"
+#include "md/simulation.hpp"
+#include "shock/errors.hpp"
+#include "shock/scene.hpp"
+
+using namespace granshock;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Overrides = std::vector<std::pair<std::string, std::string>>;
+
+Overrides tiny_overrides() {
+    return {{"grains.count", "300"}, {"box.lx", "6"}, {"box.ly", "6"}, {"sampling.cycles", "3"},
+            {"sampling.transient_cycles", "1"}, {"md.blocks", "3"}, {"sampling.phases", "8"}, {"md.seed", "5"}};
+}
+
+std::string scratch(const std::string& name) {
+    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_md_ckpt";
+    fs::create_directories(dir);
+    fs::remove(dir / name);
+    return (dir / name).string();
+}
+
+void expect_same(const Profile& a, const Profile& b) {
+    EXPECT_EQ(a.nu.v, b.nu.v);
+    EXPECT_EQ(a.nu_err.v, b.nu_err.v);
+    EXPECT_EQ(a.T.v, b.T.v);
+    EXPECT_EQ(a.T_err.v, b.T_err.v);
+    EXPECT_EQ(a.w.v, b.w.v);
+    EXPECT_EQ(a.w_err.v, b.w_err.v);
+    EXPECT_EQ(a.Theta.v, b.Theta.v);
+    EXPECT_EQ(a.Theta_err.v, b.Theta_err.v);
+    EXPECT_EQ(a.plate_pressure, b.plate_pressure);
+    EXPECT_EQ(a.plate_pressure_err, b.plate_pressure_err);
+    EXPECT_EQ(a.z_cm, b.z_cm);
+    EXPECT_EQ(a.z_cm_err, b.z_cm_err);
+    EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
+    EXPECT_EQ(a.rotational_energy, b.rotational_energy);
+    ASSERT_EQ(a.stats.size(), b.stats.size());
+    for (const auto& [k, v] : a.stats) {
+        // Timing, and memory (capacities depend on allocation history), are not part of the run.
+        if (k == "wall_seconds" || k == "collisions_per_second" || k == "bytes_per_particle") continue;
+        EXPECT_EQ(v, b.stats.at(k)) << k;
+    }
+}
+
+struct Stop {};
+
+// Runs with a checkpoint every cycle and stops (throws) once `stop_after` cycles are done.
+void run_and_stop(const Scene& s, const std::string& ckpt, int stop_after) {
+    RunControl rc;
+    rc.checkpoint_every = 1;
+    rc.checkpoint_path = ckpt;
+    const int total = s.sampling.transient_cycles + s.sampling.cycles;
+    rc.progress = [&](double f) {
+        if (f * total >= stop_after - 1e-9) throw Stop{};
+    };
+    EXPECT_THROW(md::simulate(s, rc), Stop);
+    ASSERT_TRUE(fs::exists(ckpt));
+}
+
+std::string slurp(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+void spit(const std::string& p, const std::string& s) {
+    std::ofstream f(p, std::ios::binary | std::ios::trunc);
+    f.write(s.data(), static_cast<std::streamsize>(s.size()));
+}
+
+// The InputError message of resuming `s` from `path`.
+std::string resume_error(const Scene& s, const std::string& path) {
+    RunControl rc;
+    rc.resume_path = path;
+    try {
+        md::simulate(s, rc);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+} // namespace
+
+class MdCheckpoint : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(MdCheckpoint, StoppedAndResumedRunIsBitwiseTheUninterruptedOne) {
+    const Scene s = load_scene(GetParam(), tiny_overrides());
+    const Profile a = md::simulate(s, RunControl{});
+
+    // Checkpointing every cycle does not change the run.
+    const std::string every = scratch(GetParam() + "_every.ckpt");
+    RunControl rc;
+    rc.checkpoint_every = 1;
+    rc.checkpoint_path = every;
+    expect_same(a, md::simulate(s, rc));
+    EXPECT_TRUE(fs::exists(every)); // the last one, after cycle 3 of 4
+    // No temporary is left next to it.
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(fs::path(every).parent_path()))
+        files += e.path().filename().string().rfind(GetParam() + "_every.ckpt", 0) == 0;
+    EXPECT_EQ(files, 1);
+
+    // Stopped after cycle 2 (one transient, one averaged), resumed: the same profile.
+    const std::string ckpt = scratch(GetParam() + "_stop.ckpt");
+    run_and_stop(s, ckpt, 2);
+    RunControl resume;
+    resume.resume_path = ckpt;
+    resume.checkpoint_every = 1;
+    resume.checkpoint_path = scratch(GetParam() + "_resumed.ckpt");
+    int reports = 0;
+    resume.progress = [&](double f) {
+        EXPECT_GT(f, 0.5);
+        ++reports;
+    };
+    expect_same(a, md::simulate(s, resume));
+    EXPECT_EQ(reports, 2); // cycles 3 and 4 only
+
+    // Stopped during the transient (after cycle 1) and resumed: the same again.
+    run_and_stop(s, ckpt, 1);
+    RunControl resume1;
+    resume1.resume_path = ckpt;
+    expect_same(a, md::simulate(s, resume1));
+}
+
+INSTANTIATE_TEST_SUITE_P(Paths, MdCheckpoint, ::testing::Values("shock-frictionless", "shock-frictional"));
+
+TEST(MdCheckpointFile, DamagedForeignAndMismatchedFilesAreClearErrors) {
+    const Scene s = load_scene("shock-frictionless", tiny_overrides());
+    const std::string good = scratch("good.ckpt");
+    run_and_stop(s, good, 1);
+    const std::string bytes = slurp(good);
+    ASSERT_GT(bytes.size(), 100u);
+
+    const std::string bad = scratch("bad.ckpt");
+    std::string flipped = bytes;
+    flipped[bytes.size() / 2] = static_cast<char>(flipped[bytes.size() / 2] ^ 0x10);
+    spit(bad, flipped);
+    EXPECT_NE(resume_error(s, bad).find("checksum"), std::string::npos) << resume_error(s, bad);
+
+    spit(bad, bytes.substr(0, bytes.size() - 7));
+    EXPECT_NE(resume_error(s, bad).find("truncated"), std::string::npos) << resume_error(s, bad);
+    spit(bad, bytes.substr(0, 12));
+    EXPECT_NE(resume_error(s, bad).find("truncated"), std::string::npos) << resume_error(s, bad);
+
+    spit(bad, "[scene]\nname = \"not a checkpoint\"\n");
+    EXPECT_NE(resume_error(s, bad).find("not a granshock MD checkpoint"), std::string::npos) << resume_error(s, bad);
+
+    std::string newer = bytes;
+    newer[8] = 9; // format version
+    spit(bad, newer);
+    EXPECT_NE(resume_error(s, bad).find("format version 9"), std::string::npos) << resume_error(s, bad);
+
+    EXPECT_NE(resume_error(s, scratch("missing.ckpt")).find("cannot open"), std::string::npos);
+
+    // Another scene (here only the seed differs): refused, naming the differing line.
+    Overrides o = tiny_overrides();
+    o.back().second = "6";
+    const Scene other = load_scene("shock-frictionless", o);
+    const std::string msg = resume_error(other, good);
+    EXPECT_NE(msg.find("different scene"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("seed"), std::string::npos) << msg;
+
+    // A well-formed file whose replica state is damaged (valid checksum): still a clear error.
+    const std::vector<md::ReplicaState> reps = md::read_checkpoint(good, effective_toml(s));
+    ASSERT_EQ(reps.size(), 1u);
+    md::ReplicaState cut = reps[0];
+    cut.state.resize(cut.state.size() / 2);
+    md::write_checkpoint(bad, effective_toml(s), {cut});
+    const std::string m2 = resume_error(s, bad);
+    EXPECT_NE(m2.find("replica 0"), std::string::npos) << m2;
+    EXPECT_NE(m2.find("ends early"), std::string::npos) << m2;
+
+    // A file with two replicas cannot resume a single-process run.
+    md::write_checkpoint(bad, effective_toml(s), {reps[0], md::ReplicaState{1, reps[0].state}});
+    EXPECT_NE(resume_error(s, bad).find("holds 2 replica"), std::string::npos) << resume_error(s, bad);
+}

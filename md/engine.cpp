@@ -672,11 +672,11 @@ Vec3 Engine<F>::momentum(double t) const {
     return {x.value(), y.value(), z.value()};
 }
 
-// Deepest overlap of sphere i at time t with its neighbours and the plate/walls; reports the partner.
+// Every sphere j in the 27 cells around sphere i's cell, with the minimum-image separation r_i - r_j at
+// time t. Used by the checking mode only (the hot path has its own screened loop).
 template <bool F>
-void Engine<F>::check_particle(int i) const {
-    const double t = now_;
-    const State si = state_at(i, t);
+template <class Visit>
+void Engine<F>::visit_neighbours(int i, double t, const Vec3& ri, Visit&& visit) const {
     const int c = part_[static_cast<std::size_t>(i)].cell;
     const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
     for (int dz = -1; dz <= 1; ++dz)
@@ -691,15 +691,27 @@ void Engine<F>::check_particle(int i) const {
                 jz = (jz + nz_) % nz_;
                 for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
                     if (j == i) continue;
-                    Vec3 dr = si.r - state_at(j, t).r;
+                    Vec3 dr = ri - state_at(j, t).r;
                     if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
                     if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
                     if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
-                    const double ov = 1.0 - norm(dr);
-                    if (ov > cfg_.max_overlap)
-                        fail("check: spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(ov));
+                    visit(j, dr);
                 }
             }
+}
+
+// Deepest overlap of sphere i at time t with its neighbours and the plate/walls; reports the partner.
+template <bool F>
+void Engine<F>::check_particle(int i) const {
+    const double t = now_;
+    const State si = state_at(i, t);
+    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
+    visit_neighbours(i, t, si.r, [&](int j, const Vec3& dr) {
+        const double ov = 1.0 - norm(dr);
+        if (ov > cfg_.max_overlap)
+            fail("check: spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(ov));
+    });
     if (cfg_.plate) {
         const double ov = plate_z(t) + 0.5 - si.r.z;
         if (ov > cfg_.max_overlap) fail("check: sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(ov));
@@ -723,27 +735,9 @@ double Engine<F>::deepest_overlap_now(double t) const {
     double worst = 0;
     for (int i = 0; i < n_; ++i) {
         const State si = state_at(i, t);
-        const int c = part_[static_cast<std::size_t>(i)].cell;
-        const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    int jx = ix + dx, jy = iy + dy, jz = iz + dz;
-                    if (!per_x_ && (jx < 0 || jx >= nx_)) continue;
-                    if (!per_y_ && (jy < 0 || jy >= ny_)) continue;
-                    if (!per_z_ && (jz < 0 || jz >= nz_)) continue;
-                    jx = (jx + nx_) % nx_;
-                    jy = (jy + ny_) % ny_;
-                    jz = (jz + nz_) % nz_;
-                    for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
-                        if (j <= i) continue;
-                        Vec3 dr = si.r - state_at(j, t).r;
-                        if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
-                        if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
-                        if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
-                        worst = std::max(worst, 1.0 - norm(dr));
-                    }
-                }
+        visit_neighbours(i, t, si.r, [&](int j, const Vec3& dr) {
+            if (j > i) worst = std::max(worst, 1.0 - norm(dr));
+        });
         if (cfg_.plate) worst = std::max(worst, plate_z(t) + 0.5 - si.r.z);
     }
     return worst;

@@ -173,6 +173,8 @@ private:
     void do_wall(int i, EventType type);
     void do_cross(int i, EventType type);
     void check_particle(int i) const;
+    template <class Visit>
+    void visit_neighbours(int i, double t, const Vec3& ri, Visit&& visit) const;
     [[noreturn]] void fail(const std::string& what) const;
     int cell_of(const Vec3& r) const;
     void cell_insert(int i, int c);

@@ -1,5 +1,7 @@
 #include "validation/bench_continuum.hpp"
 
+#include "validation/metrics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -30,22 +32,13 @@ Overrides base_overrides(const ContinuumBenchOptions& o, const std::string& inte
 
 } // namespace
 
+// The comparison metrics of the report (validation/metrics), averaged over phases: one definition of
+// E_nu and E_T in the whole project.
 std::pair<double, double> profile_errors(const Profile& a, const Profile& b) {
     if (a.P() != b.P() || a.Z() != b.Z() || a.nu.v.size() != b.nu.v.size())
         throw std::invalid_argument("profile_errors: the profiles have different phase or z grids");
-    double enu = 0, eT = 0;
-    for (std::size_t k = 0; k < a.P(); ++k) {
-        double n1 = 0, d1 = 0, n2 = 0, d2 = 0;
-        for (std::size_t z = 0; z < a.Z(); ++z) {
-            n1 += std::abs(a.nu(k, z) - b.nu(k, z));
-            d1 += b.nu(k, z);
-            n2 += b.nu(k, z) * std::abs(a.T(k, z) - b.T(k, z));
-            d2 += b.nu(k, z) * b.T(k, z);
-        }
-        enu += d1 > 0 ? n1 / d1 : 0.0;
-        eT += d2 > 0 ? n2 / d2 : 0.0;
-    }
-    return {enu / a.P(), eT / a.P()};
+    const Comparison c = compare_profiles(a, b);
+    return {c.E_nu_mean, c.E_T_mean};
 }
 
 std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {

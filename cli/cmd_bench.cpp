@@ -21,8 +21,8 @@ Runner add_bench_command(CLI::App& app) {
         ->check(CLI::IsMember({"md", "continuum", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
-    cmd->add_option("--case", *cases, "MD cases to run (shock-frictional, shock-frictionless, layer-181390, cube-4000, "
-                                      "cube-171500); default all");
+    cmd->add_option("--case", *cases, "MD cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
+                                      "cube-4000, cube-171500); default all");
     return [what, quick, cases]() -> int {
         auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
         if (*what == "md" || *what == "all") {

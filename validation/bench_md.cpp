@@ -98,12 +98,13 @@ Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
 } // namespace
 
 std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
-    static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "layer-181390", "cube-4000", "cube-171500"};
+    static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "layer-181390",
+                                              "layer-181390-frictionless", "cube-4000", "cube-171500"};
     const std::vector<std::string>& names = o.cases.empty() ? all : o.cases;
     for (const auto& n : names) {
         bool known = false;
         for (const auto& a : all) known |= a == n;
-        if (!known) throw std::invalid_argument("bench md: unknown case '" + n + "' (known: shock-frictional, shock-frictionless, layer-181390, cube-4000, cube-171500)");
+        if (!known) throw std::invalid_argument("bench md: unknown case '" + n + "' (known: shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, cube-4000, cube-171500)");
     }
     std::vector<MdBenchResult> out;
     for (const auto& n : names) {
@@ -111,6 +112,8 @@ std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
         if (n == "shock-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
         else if (n == "shock-frictionless") out.push_back(bench_scene<false>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
         else if (n == "layer-181390") out.push_back(bench_scene<true>(n, layer_scene("shock-frictional", 181390, 200.0, 0.27), 1, 1));
+        else if (n == "layer-181390-frictionless")
+            out.push_back(bench_scene<false>(n, layer_scene("shock-frictionless", 181390, 200.0, 0.27), 1, 1));
         else if (n == "cube-4000") out.push_back(bench_cube(n, 4000, 200, o.quick ? 200 : 1000));
         else out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 60));
         if (o.log) o.log(format_bench_md({out.back()}));

@@ -12,6 +12,7 @@ namespace granshock::validation {
 
 struct MdBenchOptions {
     // Case names to run (empty = all): "shock-frictional", "shock-frictionless", "layer-181390",
+    // "layer-181390-frictionless",
     // "cube-4000", "cube-171500".
     std::vector<std::string> cases;
     bool quick = false;        // shorter warm-up and measurement (smoke test, CI)

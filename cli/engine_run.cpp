@@ -39,7 +39,7 @@ int run_engine(const std::string& label, const SceneArgs& args, const CommonOutp
     RunControl rc = bar.control();
     if (configure) configure(rc);
     Profile p = engine(scene, rc);
-    bar.update(1.0);
+    bar.finish();
     if (p.scene.empty()) p.scene = effective_toml(scene);
     if (p.scene_source.empty()) p.scene_source = scene.source;
     if (p.granshock_version.empty()) p.granshock_version = GRANSHOCK_VERSION;

@@ -11,8 +11,15 @@ ProgressBar::ProgressBar(std::string label, bool quiet)
     : label_(std::move(label)), enabled_(!quiet && ::isatty(STDERR_FILENO)), start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
-ProgressBar::~ProgressBar() {
-    if (drawn_) std::fputs("\n", stderr);
+ProgressBar::~ProgressBar() { finish(); }
+
+void ProgressBar::finish() {
+    if (!drawn_) return;
+    update(1.0);
+    std::fputs("\n", stderr);
+    std::fflush(stderr);
+    drawn_ = false;
+    enabled_ = false;
 }
 
 void ProgressBar::update(double f) {

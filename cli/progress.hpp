@@ -13,6 +13,7 @@ public:
     ProgressBar(std::string label, bool quiet);
     ~ProgressBar();
     void update(double fraction);
+    void finish(); // draws 100 % and ends the line, so what follows starts on its own line
     RunControl control(); // a RunControl whose progress() feeds this bar
     bool enabled() const { return enabled_; }
 private:

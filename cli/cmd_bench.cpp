@@ -8,17 +8,18 @@
 #include "cli/commands.hpp"
 #include "validation/bench_continuum.hpp"
 #include "validation/bench_md.hpp"
+#include "validation/stress_md.hpp"
 
 namespace granshock::cli {
 
 Runner add_bench_command(CLI::App& app) {
     auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates and memory; continuum run time against error; "
-                                            "the continuum stability sweep (continuum-stress)");
+                                            "the stability sweeps (md-stress, continuum-stress)");
     auto what = std::make_shared<std::string>("all");
     auto quick = std::make_shared<bool>(false);
     auto cases = std::make_shared<std::vector<std::string>>();
-    cmd->add_option("what", *what, "md, continuum, continuum-stress or all")
-        ->check(CLI::IsMember({"md", "continuum", "continuum-stress", "all"}))
+    cmd->add_option("what", *what, "md, continuum, md-stress, continuum-stress or all (the benchmarks, not the sweeps)")
+        ->check(CLI::IsMember({"md", "continuum", "md-stress", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
     cmd->add_option("--case", *cases, "MD cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
@@ -43,6 +44,16 @@ Runner add_bench_command(CLI::App& app) {
             }
             o.log = log;
             fmt::print("{}\n", validation::format_bench_continuum(validation::bench_continuum(o)));
+        }
+        if (*what == "md-stress") {
+            validation::MdStressOptions o;
+            o.quick = *quick;
+            o.both_tc = !*quick; // the full sweep shows each case with and without the TC safety net
+            o.log = log;
+            const auto res = validation::stress_md(o);
+            fmt::print("{}\n", validation::format_stress_md(res));
+            for (const auto& r : res)
+                if (!r.ok && r.tc > 0) return 1; // with the safety net on, every case must pass
         }
         if (*what == "continuum-stress") {
             validation::StressOptions o;

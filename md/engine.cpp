@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <numeric>
 #include <string>
 
@@ -74,6 +77,12 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
     const long long ncell = static_cast<long long>(nx_) * ny_ * nz_;
     if (ncell > 400000000LL) throw std::invalid_argument("md engine: the cell grid would need " + std::to_string(ncell) + " cells");
     head_.assign(static_cast<std::size_t>(ncell), -1);
+    {
+        int k = 0;
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) nb_off_[k++] = (dz * ny_ + dy) * nx_ + dx;
+    }
     part_.resize(static_cast<std::size_t>(n_));
     ev_.assign(static_cast<std::size_t>(n_), Event{-1, 0, EventType::none, false});
     next_.assign(static_cast<std::size_t>(n_), -1);
@@ -239,17 +248,30 @@ void Engine<F>::predict(int i) {
     constexpr int max_surv = 64;
     int surv_j[max_surv];
     std::uint8_t surv_s[max_surv];
-    Vec3 shift[27]; // r_i minus the periodic shift of each neighbour cell's image
+    // r_i minus the periodic shift of each neighbour cell's image. A plain aggregate: Vec3's member
+    // initializers would zero all 27 entries on every call, and only the first nw are ever read.
+    struct Shifted {
+        double x, y, z;
+    };
+    Shifted shift[27];
     int ns = 0;
     auto flush = [&]() {
         for (int k = 0; k < ns; ++k) {
             const int j = surv_j[k];
             const Particle& q = part_[static_cast<std::size_t>(j)];
             const double dt = now - q.t;
-            const Vec3& ri = shift[surv_s[k]];
+            const Shifted& ri = shift[surv_s[k]];
             const Vec3 dr{ri.x - (q.r.x + q.v.x * dt), ri.y - (q.r.y + q.v.y * dt),
                           ri.z - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
             const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};
+            // Skip the exact root when even its lower bound (|dr|^2 - 1) / (2 |b|) cannot beat the best
+            // time found so far (the screen could only test the best time known before the pairs).
+            // The margins make the skip safe against rounding: pair_time's c (unit_gap) is within a
+            // few 1e-15 of the naive r2m1, and its root c / (sqrt(D) - b) >= c / (-2 b) to a few ulp,
+            // so a skipped pair's computed time is above `best` and could not have been taken.
+            const double b = dot(dr, dv);
+            const double r2m1 = norm2(dr) - 1.0;
+            if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
             const double t = pair_time(dr, dv);
             if (t < best) {
                 best = t;
@@ -266,36 +288,50 @@ void Engine<F>::predict(int i) {
     int walk[27];
     std::uint8_t walk_s[27];
     int nw = 0;
-    for (int dz = -1; dz <= 1; ++dz) {
-        int jz = iz + dz;
-        double sz = 0;
-        if (jz < 0 || jz >= nz_) {
-            if (!per_z_) continue;
-            sz = jz < 0 ? -cfg_.lz : cfg_.lz;
-            jz = jz < 0 ? jz + nz_ : jz - nz_;
+    if (ix >= 1 && ix <= nx_ - 2 && iy >= 1 && iy <= ny_ - 2 && iz >= 1 && iz <= nz_ - 2) {
+        // An interior cell (the common case): all 27 neighbours exist, none is a periodic image, and
+        // their indices are fixed offsets from c. Same order as the general loop below (dz, dy, dx),
+        // so the candidates - and the tie-break among exactly equal times - are unchanged.
+        const int* hd = head_.data() + c;
+        for (int k = 0; k < 27; ++k) {
+            const int h = hd[nb_off_[k]];
+            shift[nw] = Shifted{p.r.x, p.r.y, p.r.z};
+            walk[nw] = h;
+            walk_s[nw] = static_cast<std::uint8_t>(nw);
+            nw += h >= 0;
         }
-        for (int dy = -1; dy <= 1; ++dy) {
-            int jy = iy + dy;
-            double sy = 0;
-            if (jy < 0 || jy >= ny_) {
-                if (!per_y_) continue;
-                sy = jy < 0 ? -cfg_.ly : cfg_.ly;
-                jy = jy < 0 ? jy + ny_ : jy - ny_;
+    } else {
+        for (int dz = -1; dz <= 1; ++dz) {
+            int jz = iz + dz;
+            double sz = 0;
+            if (jz < 0 || jz >= nz_) {
+                if (!per_z_) continue;
+                sz = jz < 0 ? -cfg_.lz : cfg_.lz;
+                jz = jz < 0 ? jz + nz_ : jz - nz_;
             }
-            const int row = (jz * ny_ + jy) * nx_;
-            for (int dx = -1; dx <= 1; ++dx) {
-                int jx = ix + dx;
-                double sx = 0;
-                if (jx < 0 || jx >= nx_) {
-                    if (!per_x_) continue;
-                    sx = jx < 0 ? -cfg_.lx : cfg_.lx;
-                    jx = jx < 0 ? jx + nx_ : jx - nx_;
+            for (int dy = -1; dy <= 1; ++dy) {
+                int jy = iy + dy;
+                double sy = 0;
+                if (jy < 0 || jy >= ny_) {
+                    if (!per_y_) continue;
+                    sy = jy < 0 ? -cfg_.ly : cfg_.ly;
+                    jy = jy < 0 ? jy + ny_ : jy - ny_;
                 }
-                const int h = head_[static_cast<std::size_t>(row + jx)];
-                shift[nw] = Vec3{p.r.x - sx, p.r.y - sy, p.r.z - sz}; // r_i minus the image shift
-                walk[nw] = h;
-                walk_s[nw] = static_cast<std::uint8_t>(nw);
-                nw += h >= 0;
+                const int row = (jz * ny_ + jy) * nx_;
+                for (int dx = -1; dx <= 1; ++dx) {
+                    int jx = ix + dx;
+                    double sx = 0;
+                    if (jx < 0 || jx >= nx_) {
+                        if (!per_x_) continue;
+                        sx = jx < 0 ? -cfg_.lx : cfg_.lx;
+                        jx = jx < 0 ? jx + nx_ : jx - nx_;
+                    }
+                    const int h = head_[static_cast<std::size_t>(row + jx)];
+                    shift[nw] = Shifted{p.r.x - sx, p.r.y - sy, p.r.z - sz}; // r_i minus the image shift
+                    walk[nw] = h;
+                    walk_s[nw] = static_cast<std::uint8_t>(nw);
+                    nw += h >= 0;
+                }
             }
         }
     }
@@ -326,10 +362,56 @@ void Engine<F>::predict(int i) {
         const double pvx = p.v.x, pvy = p.v.y, pvz = p.v.z;
         const Particle* P = part_.data();
         const Cand* cd = cand_.data();
-        for (std::size_t k = 0; k < nc; ++k) {
+        std::size_t k = 0;
+#if defined(__SSE2__)
+        // Two candidates at a time in the two lanes of an SSE2 register. Every lane performs the
+        // scalar loop's operations in the scalar loop's order (IEEE packed arithmetic rounds each
+        // lane exactly as the scalar instruction does), so the kept set is bitwise the same.
+        {
+            const __m128d vnow = _mm_set1_pd(now), vg = _mm_set1_pd(g), vhg = _mm_set1_pd(0.5 * g);
+            const __m128d vpx = _mm_set1_pd(pvx), vpy = _mm_set1_pd(pvy), vpz = _mm_set1_pd(pvz);
+            const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+            const __m128d slack = _mm_set1_pd(1.0 + 1e-10), m2 = _mm_set1_pd(-2.0), vb0 = _mm_set1_pd(best0);
+            for (; k + 2 <= nc; k += 2) {
+                const int j0 = cd[k].j, j1 = cd[k + 1].j;
+                const std::uint8_t s0 = cd[k].s, s1 = cd[k + 1].s;
+                const Particle& q0 = P[j0];
+                const Particle& q1 = P[j1];
+                const __m128d rx = _mm_set_pd(q1.r.x, q0.r.x), ry = _mm_set_pd(q1.r.y, q0.r.y),
+                              rz = _mm_set_pd(q1.r.z, q0.r.z), qt = _mm_set_pd(q1.t, q0.t);
+                const __m128d vx = _mm_set_pd(q1.v.x, q0.v.x), vy = _mm_set_pd(q1.v.y, q0.v.y),
+                              vz = _mm_set_pd(q1.v.z, q0.v.z);
+                const __m128d ix_ = _mm_set_pd(shift[s1].x, shift[s0].x), iy_ = _mm_set_pd(shift[s1].y, shift[s0].y),
+                              iz_ = _mm_set_pd(shift[s1].z, shift[s0].z);
+                const __m128d dt = _mm_sub_pd(vnow, qt);
+                const __m128d dx_ = _mm_sub_pd(ix_, _mm_add_pd(rx, _mm_mul_pd(vx, dt)));
+                const __m128d dy_ = _mm_sub_pd(iy_, _mm_add_pd(ry, _mm_mul_pd(vy, dt)));
+                const __m128d dz_ = _mm_sub_pd(iz_, _mm_add_pd(rz, _mm_mul_pd(_mm_sub_pd(vz, _mm_mul_pd(vhg, dt)), dt)));
+                const __m128d ux = _mm_sub_pd(vpx, vx), uy = _mm_sub_pd(vpy, vy),
+                              uz = _mm_sub_pd(vpz, _mm_sub_pd(vz, _mm_mul_pd(vg, dt)));
+                const __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx_, ux), _mm_mul_pd(dy_, uy)), _mm_mul_pd(dz_, uz));
+                const __m128d v2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ux, ux), _mm_mul_pd(uy, uy)), _mm_mul_pd(uz, uz));
+                const __m128d r2m1 =
+                    _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx_, dx_), _mm_mul_pd(dy_, dy_)), _mm_mul_pd(dz_, dz_)), one);
+                const __m128d keepv = _mm_and_pd(
+                    _mm_and_pd(_mm_cmplt_pd(b, zero), _mm_cmpge_pd(_mm_mul_pd(_mm_mul_pd(b, b), slack), _mm_mul_pd(v2, r2m1))),
+                    _mm_cmplt_pd(r2m1, _mm_mul_pd(_mm_mul_pd(m2, b), vb0)));
+                const int mask = _mm_movemask_pd(keepv);
+                surv_j[ns] = j0;
+                surv_s[ns] = s0;
+                ns += (mask & 1) & (j0 != i);
+                if (ns == max_surv) flush();
+                surv_j[ns] = j1;
+                surv_s[ns] = s1;
+                ns += (mask >> 1) & (j1 != i);
+                if (ns == max_surv) flush();
+            }
+        }
+#endif
+        for (; k < nc; ++k) {
             const int j = cd[k].j;
             const std::uint8_t sidx = cd[k].s;
-            const Vec3 ri = shift[sidx];
+            const Shifted ri = shift[sidx];
             const Particle& q = P[j];
             const double dt = now - q.t;
             const double dx_ = ri.x - (q.r.x + q.v.x * dt), dy_ = ri.y - (q.r.y + q.v.y * dt),

@@ -166,7 +166,10 @@ private:
         if (!built_) { push_overflow(i); return; }
         const double x = (t - base_) / dt_;
         if (!(x < static_cast<double>(nb_))) { push_overflow(i); return; } // beyond the window, +inf
-        long long b = static_cast<long long>(std::floor(x));
+        // x < 0 (earlier than the window) belongs to the heap; otherwise floor(x) is the truncation,
+        // which avoids a library call on the baseline x86-64 target (no SSE4.1 round instruction).
+        if (x < 0) { heap_push(i); return; }
+        const long long b = static_cast<long long>(x);
         if (b <= cur_) { heap_push(i); return; }
         const int bb = static_cast<int>(b);
         loc_[static_cast<std::size_t>(i)] = bb;

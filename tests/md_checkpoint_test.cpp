@@ -5,6 +5,8 @@
 // (The SIGKILL of a real `granshock md` process is tests/cli_md_checkpoint_test.cpp.)
 #include <gtest/gtest.h>
 
+#include "tests/profile_expect.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -33,29 +35,6 @@ std::string scratch(const std::string& name) {
     fs::create_directories(dir);
     fs::remove(dir / name);
     return (dir / name).string();
-}
-
-void expect_same(const Profile& a, const Profile& b) {
-    EXPECT_EQ(a.nu.v, b.nu.v);
-    EXPECT_EQ(a.nu_err.v, b.nu_err.v);
-    EXPECT_EQ(a.T.v, b.T.v);
-    EXPECT_EQ(a.T_err.v, b.T_err.v);
-    EXPECT_EQ(a.w.v, b.w.v);
-    EXPECT_EQ(a.w_err.v, b.w_err.v);
-    EXPECT_EQ(a.Theta.v, b.Theta.v);
-    EXPECT_EQ(a.Theta_err.v, b.Theta_err.v);
-    EXPECT_EQ(a.plate_pressure, b.plate_pressure);
-    EXPECT_EQ(a.plate_pressure_err, b.plate_pressure_err);
-    EXPECT_EQ(a.z_cm, b.z_cm);
-    EXPECT_EQ(a.z_cm_err, b.z_cm_err);
-    EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
-    EXPECT_EQ(a.rotational_energy, b.rotational_energy);
-    ASSERT_EQ(a.stats.size(), b.stats.size());
-    for (const auto& [k, v] : a.stats) {
-        // Timing, and memory (capacities depend on allocation history), are not part of the run.
-        if (k == "wall_seconds" || k == "collisions_per_second" || k == "bytes_per_particle") continue;
-        EXPECT_EQ(v, b.stats.at(k)) << k;
-    }
 }
 
 struct Stop {};
@@ -107,7 +86,7 @@ TEST_P(MdCheckpoint, StoppedAndResumedRunIsBitwiseTheUninterruptedOne) {
     RunControl rc;
     rc.checkpoint_every = 1;
     rc.checkpoint_path = every;
-    expect_same(a, md::simulate(s, rc));
+    expect_same_profile(a, md::simulate(s, rc));
     EXPECT_TRUE(fs::exists(every)); // the last one, after cycle 3 of 4
     // No temporary is left next to it.
     int files = 0;
@@ -127,14 +106,14 @@ TEST_P(MdCheckpoint, StoppedAndResumedRunIsBitwiseTheUninterruptedOne) {
         EXPECT_GT(f, 0.5);
         ++reports;
     };
-    expect_same(a, md::simulate(s, resume));
+    expect_same_profile(a, md::simulate(s, resume));
     EXPECT_EQ(reports, 2); // cycles 3 and 4 only
 
     // Stopped during the transient (after cycle 1) and resumed: the same again.
     run_and_stop(s, ckpt, 1);
     RunControl resume1;
     resume1.resume_path = ckpt;
-    expect_same(a, md::simulate(s, resume1));
+    expect_same_profile(a, md::simulate(s, resume1));
 }
 
 INSTANTIATE_TEST_SUITE_P(Paths, MdCheckpoint, ::testing::Values("shock-frictionless", "shock-frictional"));

@@ -3,6 +3,8 @@
 // estimators of the merge are the replica average; seeds are distinct and documented.
 #include <gtest/gtest.h>
 
+#include "tests/profile_expect.hpp"
+
 #include <cmath>
 #include <set>
 #include <string>
@@ -23,29 +25,6 @@ Scene tiny(const std::string& name) {
     return load_scene(name, o);
 }
 
-void expect_same_fields(const Profile& a, const Profile& b) {
-    EXPECT_EQ(a.nu.v, b.nu.v);
-    EXPECT_EQ(a.nu_err.v, b.nu_err.v);
-    EXPECT_EQ(a.T.v, b.T.v);
-    EXPECT_EQ(a.T_err.v, b.T_err.v);
-    EXPECT_EQ(a.w.v, b.w.v);
-    EXPECT_EQ(a.w_err.v, b.w_err.v);
-    EXPECT_EQ(a.Theta.v, b.Theta.v);
-    EXPECT_EQ(a.Theta_err.v, b.Theta_err.v);
-    EXPECT_EQ(a.plate_pressure, b.plate_pressure);
-    EXPECT_EQ(a.plate_pressure_err, b.plate_pressure_err);
-    EXPECT_EQ(a.z_cm, b.z_cm);
-    EXPECT_EQ(a.z_cm_err, b.z_cm_err);
-    EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
-    EXPECT_EQ(a.rotational_energy, b.rotational_energy);
-    ASSERT_EQ(a.stats.size(), b.stats.size());
-    for (const auto& [k, v] : a.stats) {
-        // Timing, and memory (capacities depend on allocation history), are not part of the run.
-        if (k == "wall_seconds" || k == "collisions_per_second" || k == "bytes_per_particle") continue;
-        EXPECT_EQ(v, b.stats.at(k)) << k;
-    }
-}
-
 } // namespace
 
 TEST(MdReplicas, SeedsAreDistinctAndReplicaZeroKeepsTheSceneSeed) {
@@ -60,7 +39,7 @@ TEST(MdReplicas, OneReplicaIsThePlainRunBitwise) {
     const Scene s = tiny("shock-frictional");
     const Profile a = md::simulate(s, RunControl{});
     const Profile b = md::simulate_replicas(s, RunControl{}, 0, 1);
-    expect_same_fields(a, b);
+    expect_same_profile(a, b);
     EXPECT_EQ(a.stats.at("replicas"), 1);
 }
 
@@ -91,7 +70,7 @@ TEST(MdReplicas, MergeIsExactAndCountsReplicasAsBlocks) {
         ASSERT_NEAR(both.kinetic_energy[k], 0.5 * (r0.kinetic_energy[k] + r1.kinetic_energy[k]), 1e-12 * (1 + both.kinetic_energy[k]));
     // The merge is deterministic: running it again gives the same bits.
     const Profile again = md::simulate_replicas(s, RunControl{}, 0, 2);
-    expect_same_fields(both, again);
+    expect_same_profile(both, again);
 }
 
 TEST(MdReplicas, BadArgumentsAreClearErrors) {

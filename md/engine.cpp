@@ -17,6 +17,17 @@ namespace granshock::md {
 
 namespace {
 
+// A neighbour cell index j on an axis of n cells of a box of length L: inside, or wrapped across a
+// periodic boundary (shift is then the image displacement, -L or +L); false off a non-periodic axis.
+inline bool wrap_cell(int& j, int n, bool periodic, double L, double& shift) {
+    shift = 0;
+    if (j >= 0 && j < n) return true;
+    if (!periodic) return false;
+    shift = j < 0 ? -L : L;
+    j = j < 0 ? j + n : j - n;
+    return true;
+}
+
 constexpr double inf = std::numeric_limits<double>::infinity();
 // Cells are a hair wider than one diameter so that a contact can never straddle two cells' gap
 // by round-off in a particle's bookkept cell.
@@ -303,29 +314,17 @@ void Engine<F>::predict(int i) {
     } else {
         for (int dz = -1; dz <= 1; ++dz) {
             int jz = iz + dz;
-            double sz = 0;
-            if (jz < 0 || jz >= nz_) {
-                if (!per_z_) continue;
-                sz = jz < 0 ? -cfg_.lz : cfg_.lz;
-                jz = jz < 0 ? jz + nz_ : jz - nz_;
-            }
+            double sz;
+            if (!wrap_cell(jz, nz_, per_z_, cfg_.lz, sz)) continue;
             for (int dy = -1; dy <= 1; ++dy) {
                 int jy = iy + dy;
-                double sy = 0;
-                if (jy < 0 || jy >= ny_) {
-                    if (!per_y_) continue;
-                    sy = jy < 0 ? -cfg_.ly : cfg_.ly;
-                    jy = jy < 0 ? jy + ny_ : jy - ny_;
-                }
+                double sy;
+                if (!wrap_cell(jy, ny_, per_y_, cfg_.ly, sy)) continue;
                 const int row = (jz * ny_ + jy) * nx_;
                 for (int dx = -1; dx <= 1; ++dx) {
                     int jx = ix + dx;
-                    double sx = 0;
-                    if (jx < 0 || jx >= nx_) {
-                        if (!per_x_) continue;
-                        sx = jx < 0 ? -cfg_.lx : cfg_.lx;
-                        jx = jx < 0 ? jx + nx_ : jx - nx_;
-                    }
+                    double sx;
+                    if (!wrap_cell(jx, nx_, per_x_, cfg_.lx, sx)) continue;
                     const int h = head_[static_cast<std::size_t>(row + jx)];
                     shift[nw] = Shifted{p.r.x - sx, p.r.y - sy, p.r.z - sz}; // r_i minus the image shift
                     walk[nw] = h;

@@ -149,6 +149,7 @@ TEST(Cli, CheckPassesOnIdenticalFilesAndFailsOnAPerturbedOne) {
     write_profile(small_profile("continuum", 0.0), e, false);
     EXPECT_EQ(run("check " + d + " " + e).code, 0);
     EXPECT_EQ(run("check --rtol 1e-12 --atol 0 " + d + " " + e).code, 1);
+    EXPECT_EQ(run("check --rtol 0 --atol 0 " + e + " " + e).code, 0); // identical files pass a zero tolerance
     // Different scenes are not comparable.
     Profile other = small_profile("md", 0.0);
     other.scene = effective_toml(load_scene("shock-frictional", {{"sampling.phases", "4"}, {"sampling.z_max", "5.0"}}));

@@ -58,7 +58,9 @@ CheckReport check_profiles(const Profile& a, const Profile& b, const CheckOption
         for (std::size_t i = 0; i < va.size(); ++i) {
             const double x = va[i], y = vb[i];
             double score;
-            if (std::isnan(x) || std::isnan(y)) {
+            if (x == y) {
+                score = 0.0; // equal values pass whatever the tolerance, even a zero one (0/0 is not a failure)
+            } else if (std::isnan(x) || std::isnan(y)) {
                 score = (std::isnan(x) && std::isnan(y)) ? 0.0 : HUGE_VAL; // undefined in both (empty bin) is agreement
             } else if (stat) {
                 const double e = std::hypot((*ea)[i], (*eb)[i]);

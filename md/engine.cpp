@@ -521,11 +521,19 @@ void Engine<F>::do_plate(int i) {
     const double overlap = zp + 0.5 - a.r.z;
     if (overlap > ctr_.deepest_overlap) ctr_.deepest_overlap = overlap;
     if (-overlap > ctr_.widest_gap) ctr_.widest_gap = -overlap;
-    if (overlap > cfg_.max_overlap)
-        fail("sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(overlap) +
-             " at its contact (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")");
     Event& e = ev_[static_cast<std::size_t>(i)];
     const double vn = a.v.z - vp;
+    if (overlap > cfg_.max_overlap) {
+        // A deep overlap reached through soft contacts is a grain pinned between the plate and the
+        // grains above it, hit ever more softly: inelastic collapse at the plate, not a root-finder miss.
+        const bool soft = -vn < cfg_.soft_contact_speed;
+        fail("sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(overlap) +
+             " at its contact (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")" +
+             (soft ? std::string("; the contact is soft (approach speed ") + fmt_double(-vn) +
+                         "): inelastic collapse of a grain pinned against the plate" +
+                         (cfg_.tc > 0 ? std::string() : std::string(", which the TC safety net (md.tc) prevents"))
+                   : std::string()));
+    }
     if (vn >= 0) {
         ++ctr_.not_approaching;
         e.after_plate = true;
@@ -688,7 +696,8 @@ void Engine<F>::run_until(double t_end, long long max_events) {
             fail("stalled: " + std::to_string(max_events) + " events did not reach time " + fmt_double(t_end) +
                  "; the next is a " + type_name(e.type) + " event of sphere " + std::to_string(i) +
                  (e.partner >= 0 ? " with sphere " + std::to_string(e.partner) : std::string()) + " at height " +
-                 fmt_double(part_[static_cast<std::size_t>(i)].r.z) + " (set md.tc to enable the TC safety net)");
+                 fmt_double(part_[static_cast<std::size_t>(i)].r.z) +
+                 (cfg_.tc > 0 ? std::string() : std::string(" (set md.tc to enable the TC safety net)")));
         }
         process(queue_.top(), t);
     }

@@ -28,9 +28,16 @@ struct EngineConfig {
     std::uint64_t seed = 1;
     double soft_contact_speed = 1e-2; // plate contacts slower than this are counted as soft
     // Stall limits: the run stops with a message when this many consecutive events happen at one
-    // instant, or when one cycle (plate mode) takes more than stall_events_per_grain_cycle * N events.
+    // instant, or when one cycle (plate mode) takes more than events_budget_per_grain_cycle() * N events.
     long long stall_same_time_events = 1000000;
     double stall_events_per_grain_cycle = 20000;
+    // With the TC rule a grain has at most one dissipative collision per tc, so a bed resting on the
+    // plate legitimately costs of order period / tc events per grain and cycle (Gamma = 1.2 with
+    // tc = 1e-4: about 4e4). The budget allows twice that: it is a guard against a hang, not a cost cap.
+    double events_budget_per_grain_cycle() const {
+        const double tc_rate = tc > 0 ? 2.0 * period() / tc : 0.0;
+        return tc_rate > stall_events_per_grain_cycle ? tc_rate : stall_events_per_grain_cycle;
+    }
 
     double period() const { return omega > 0 ? 2.0 * 3.14159265358979323846 / omega : 0.0; }
     bool frictionless() const { return grain_grain.frictionless() && grain_wall.frictionless(); }

@@ -78,7 +78,7 @@ public:
         C_ = s.sampling.cycles;
         B_ = block_count(s);
         T_ = cfg.period();
-        budget_ = static_cast<long long>(cfg.stall_events_per_grain_cycle * s.grains) + 1000000;
+        budget_ = static_cast<long long>(cfg.events_budget_per_grain_cycle() * s.grains) + 1000000;
     }
     void start() {
         Rng rng(cfg_.seed);

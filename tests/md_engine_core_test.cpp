@@ -233,6 +233,20 @@ TEST(MdEngineStall, TooManyEventsStopWithAClearMessage) {
     }
 }
 
+TEST(MdEngineStall, TheBudgetAllowsWhatTheTcRuleCosts) {
+    // Without TC the budget is the fixed per-grain-cycle guard; with TC it is at least two dissipative
+    // collisions' worth per tc over the period (a resting bed at Gamma = 1.2 needs about period / tc).
+    EngineConfig c;
+    c.omega = 2 * 3.14159265358979323846 / 10.0; // period 10
+    c.stall_events_per_grain_cycle = 20000;
+    c.tc = 0;
+    EXPECT_EQ(c.events_budget_per_grain_cycle(), 20000.0);
+    c.tc = 1e-4;
+    EXPECT_NEAR(c.events_budget_per_grain_cycle(), 2.0 * 10.0 / 1e-4, 1e-6);
+    c.tc = 1e-2; // a coarse tc never lowers the guard below the fixed budget
+    EXPECT_EQ(c.events_budget_per_grain_cycle(), 20000.0);
+}
+
 TEST(MdEngineReorder, RenumberingKeepsTheStateAndThePhysics) {
     const EngineConfig c = EngineConfig::cube(500, 0.4, 4);
     Rng rng(4);

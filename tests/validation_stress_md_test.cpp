@@ -101,6 +101,21 @@ TEST(MdStress, InelasticCollapseWithoutTheNetStopsWithAClearMessage) {
     EXPECT_NE(table.find("stalled"), std::string::npos);
 }
 
+TEST(MdStress, CollapseAgainstThePlateIsNamedAsSuch) {
+    // f* = 0.6 without TC: a grain pinned under the bed is hit ever more softly into the plate, and its
+    // overlap ratchets up by round-off-sized steps until it passes md.max_overlap. The message must say
+    // what happened (a soft contact, inelastic collapse at the plate) and the remedy, not only the depth.
+    const auto rs = gv::stress_md(small({"fstar=0.6"}, 0.0));
+    ASSERT_EQ(rs.size(), 1u);
+    const auto& r = rs[0];
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("overlaps the plate"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("inelastic collapse"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("md.tc"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("sphere "), std::string::npos) << r.error;
+    EXPECT_LT(r.cpu_seconds, 30.0);
+}
+
 TEST(MdStress, CaseListsAndBadOptions) {
     const auto quick = gv::md_stress_case_names(true);
     const auto full = gv::md_stress_case_names(false);

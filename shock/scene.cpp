@@ -372,9 +372,19 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     sm.cycles = static_cast<int>(get_int(kv, "sampling.cycles", 1));
     sm.fine_phases = static_cast<int>(get_int(kv, "sampling.fine_phases", 200));
     sm.z_max = get_num(kv, "sampling.z_max", 2.0 * d.amplitude + 6.0 * H + 10.0);
+    const bool z_max_given = kv.count("sampling.z_max") > 0;
     if (sm.z_max / sm.bin_width > 1e6)
-        errors.push_back(fmt::format("{}: sampling.bin_width = {}: gives more than 10^6 bins below z_max = {}; use wider bins",
-                                     origin, sm.bin_width, sm.z_max));
+        errors.push_back(fmt::format("{}: sampling.bin_width = {}: gives more than 10^6 bins below z_max = {}; use wider bins{}",
+                                     origin, sm.bin_width, sm.z_max,
+                                     z_max_given ? std::string()
+                                                 : fmt::format(" (z_max defaults to 2A + 6H + 10 with the plate amplitude A = {}; "
+                                                               "is the drive what you meant?)", d.amplitude)));
+    // At the top of its stroke the plate stands at 2A and no grain centre is below 2A + 1/2: a range that
+    // ends there samples nothing at that phase, which would be a silently empty profile.
+    if (z_max_given && std::isfinite(d.amplitude) && !(sm.z_max > 2.0 * d.amplitude + 1.0))
+        errors.push_back(fmt::format("{}: sampling.z_max = {}: must be above the plate's highest point plus one grain "
+                                     "diameter (2A + 1 = {}), or the profile holds no grain at the top of the stroke",
+                                     origin, sm.z_max, 2.0 * d.amplitude + 1.0));
 
     MdSettings& md = s.md;
     md.seed = static_cast<std::uint64_t>(get_int(kv, "md.seed", 1));

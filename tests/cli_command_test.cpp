@@ -43,7 +43,7 @@ std::string scratch(const std::string& name) {
 }
 
 Profile small_profile(const std::string& engine, double shift) {
-    Scene s = load_scene("shock-frictionless", {{"sampling.phases", "4"}, {"sampling.z_max", "5.0"}});
+    Scene s = load_scene("shock-frictionless", {{"sampling.phases", "4"}, {"sampling.z_max", "20.0"}});
     Profile p;
     p.engine = engine;
     p.scene = effective_toml(s);
@@ -152,7 +152,7 @@ TEST(Cli, CheckPassesOnIdenticalFilesAndFailsOnAPerturbedOne) {
     EXPECT_EQ(run("check --rtol 0 --atol 0 " + e + " " + e).code, 0); // identical files pass a zero tolerance
     // Different scenes are not comparable.
     Profile other = small_profile("md", 0.0);
-    other.scene = effective_toml(load_scene("shock-frictional", {{"sampling.phases", "4"}, {"sampling.z_max", "5.0"}}));
+    other.scene = effective_toml(load_scene("shock-frictional", {{"sampling.phases", "4"}, {"sampling.z_max", "20.0"}}));
     const std::string f = scratch("f.h5");
     write_profile(other, f, false);
     Result bad = run("check " + f + " " + b);

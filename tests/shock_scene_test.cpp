@@ -237,6 +237,14 @@ TEST(Scene, NotTomlIsOneClearError) {
 TEST(Scene, CrossKeyRules) {
     expect_error(kBase + "blocks = 5\n", {"md.blocks = 5", "at most sampling.cycles = 4"});
     expect_error(kBase + "[continuum]\nlid_height = 5.0\n", {"continuum.lid_height = 5", "at least"});
+    // A sampled range that ends below the plate's top (+ one diameter) would hold no grain at that phase.
+    const Scene ok = parse_scene(kBase, "test.toml");
+    const double top = 2.0 * ok.drive.amplitude + 1.0;
+    expect_error(with("bin_width", "0.5\nz_max = 0.1"), {"sampling.z_max = 0.1", "2A + 1", "highest point"});
+    expect_error(with("bin_width", "0.5\nz_max = " + std::to_string(top * 0.999)), {"sampling.z_max", "2A + 1"});
+    EXPECT_NO_THROW(parse_scene(with("bin_width", "0.5\nz_max = " + std::to_string(top * 1.01)), "test.toml"));
+    // An absurd drive shows up as an absurd default range: the message points at the drive.
+    expect_error(with("fstar", "1e-9"), {"10^6 bins", "plate amplitude A", "drive"});
 }
 
 TEST(Scene, LoadsFilesAndRejectsMissingOnes) {

@@ -1,5 +1,6 @@
 #include "validation/bench_md.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -50,26 +51,43 @@ void cycles(Engine<F>& e, int n) {
     }
 }
 
+// `repeats` intervals measured by `one` back to back; the median interval (by CPU rate) is the result.
+template <class Measure>
+MdBenchResult measured(const std::string& name, int grains, int repeats, Measure&& one) {
+    std::vector<MdBenchResult> rs(static_cast<std::size_t>(repeats));
+    for (auto& r : rs) {
+        r.name = name;
+        r.grains = grains;
+        one(r);
+    }
+    std::sort(rs.begin(), rs.end(), [](const MdBenchResult& a, const MdBenchResult& b) {
+        return a.collisions_per_second < b.collisions_per_second;
+    });
+    MdBenchResult m = rs[rs.size() / 2];
+    m.repeats = repeats;
+    m.rate_min = rs.front().collisions_per_second;
+    m.rate_max = rs.back().collisions_per_second;
+    return m;
+}
+
 template <bool F>
-MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int measure) {
+MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int measure, int repeats) {
     const EngineConfig cfg = EngineConfig::from_scene(s);
     Engine<F> e(cfg);
     md::Rng rng(cfg.seed);
     const md::InitialState init = md::random_layer(cfg, rng);
     e.set_state(init.r, init.v, init.w);
     cycles(e, warm);
-    const md::Counters k0 = e.counters();
-    const Timer t;
-    cycles(e, measure);
-    MdBenchResult r;
-    r.name = name;
-    r.grains = s.grains;
-    finish(r, e, k0, t);
-    r.seconds_per_cycle = r.cpu_seconds / measure;
-    return r;
+    return measured(name, s.grains, repeats, [&](MdBenchResult& r) {
+        const md::Counters k0 = e.counters();
+        const Timer t;
+        cycles(e, measure);
+        finish(r, e, k0, t);
+        r.seconds_per_cycle = r.cpu_seconds / measure;
+    });
 }
 
-MdBenchResult bench_cube(const std::string& name, int n, double warm_per_grain, double measure_per_grain) {
+MdBenchResult bench_cube(const std::string& name, int n, double warm_per_grain, double measure_per_grain, int repeats) {
     const EngineConfig cfg = EngineConfig::cube(n, 0.45, 2022);
     Engine<false> e(cfg);
     md::Rng rng(cfg.seed);
@@ -78,14 +96,12 @@ MdBenchResult bench_cube(const std::string& name, int n, double warm_per_grain, 
     // Melt the lattice, then renumber along the cells for locality, as a long run would.
     e.run_events(static_cast<long long>(warm_per_grain * n));
     e.reorder();
-    const md::Counters k0 = e.counters();
-    const Timer t;
-    e.run_events(static_cast<long long>(measure_per_grain * n));
-    MdBenchResult r;
-    r.name = name;
-    r.grains = n;
-    finish(r, e, k0, t);
-    return r;
+    return measured(name, n, repeats, [&](MdBenchResult& r) {
+        const md::Counters k0 = e.counters();
+        const Timer t;
+        e.run_events(static_cast<long long>(measure_per_grain * n));
+        finish(r, e, k0, t);
+    });
 }
 
 Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
@@ -106,16 +122,18 @@ std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
         for (const auto& a : all) known |= a == n;
         if (!known) throw std::invalid_argument("bench md: unknown case '" + n + "' (known: shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, cube-4000, cube-171500)");
     }
+    if (o.repeats < 0) throw std::invalid_argument("bench md: repeats must be >= 0 (0 = the default)");
+    const int R = o.repeats > 0 ? o.repeats : (o.quick ? 1 : 3);
     std::vector<MdBenchResult> out;
     for (const auto& n : names) {
         if (o.log) o.log("bench md: " + n);
-        if (n == "shock-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
-        else if (n == "shock-frictionless") out.push_back(bench_scene<false>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 3));
-        else if (n == "layer-181390") out.push_back(bench_scene<true>(n, layer_scene("shock-frictional", 181390, 200.0, 0.27), 1, 1));
+        if (n == "shock-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
+        else if (n == "shock-frictionless") out.push_back(bench_scene<false>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
+        else if (n == "layer-181390") out.push_back(bench_scene<true>(n, layer_scene("shock-frictional", 181390, 200.0, 0.27), 1, 1, R));
         else if (n == "layer-181390-frictionless")
-            out.push_back(bench_scene<false>(n, layer_scene("shock-frictionless", 181390, 200.0, 0.27), 1, 1));
-        else if (n == "cube-4000") out.push_back(bench_cube(n, 4000, 200, o.quick ? 200 : 1000));
-        else out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 60));
+            out.push_back(bench_scene<false>(n, layer_scene("shock-frictionless", 181390, 200.0, 0.27), 1, 1, R));
+        else if (n == "cube-4000") out.push_back(bench_cube(n, 4000, 200, o.quick ? 200 : 500, R));
+        else out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 30, R));
         if (o.log) o.log(format_bench_md({out.back()}));
     }
     return out;
@@ -127,11 +145,12 @@ std::string format_bench_md(const std::vector<MdBenchResult>& rs) {
     for (const auto& r : rs) {
         std::snprintf(b, sizeof b,
                       "%-20s N=%-7d %-12s %11.0f collisions  %6.3f M/s (cpu)  %6.3f M/s (wall)  %6.3f us/collision  "
-                      "%6.3f us/event  %5.2f events/collision  %6.1f bytes/particle  %7.2f s/cycle\n",
+                      "%6.3f us/event  %5.2f events/collision  %6.1f bytes/particle  %7.2f s/cycle  "
+                      "median of %d (%.3f-%.3f M/s)\n",
                       r.name.c_str(), r.grains, r.friction ? "frictional" : "frictionless", r.collisions,
                       r.collisions_per_second / 1e6, r.collisions_per_wall_second / 1e6, r.us_per_collision,
                       r.us_per_event, r.collisions > 0 ? r.events / r.collisions : 0.0, r.bytes_per_particle,
-                      r.seconds_per_cycle);
+                      r.seconds_per_cycle, r.repeats, r.rate_min / 1e6, r.rate_max / 1e6);
         s += b;
     }
     return s;

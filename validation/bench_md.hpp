@@ -16,6 +16,10 @@ struct MdBenchOptions {
     // "cube-4000", "cube-171500".
     std::vector<std::string> cases;
     bool quick = false;        // shorter warm-up and measurement (smoke test, CI)
+    // Measured intervals per case, back to back after one warm-up; the reported rates are the median
+    // interval's, with the slowest and fastest kept (0 = 3, or 1 with quick). The machine is shared
+    // and noisy: one interval is an anecdote.
+    int repeats = 0;
     std::function<void(const std::string&)> log; // progress lines (may be empty)
 };
 
@@ -32,6 +36,8 @@ struct MdBenchResult {
     double us_per_event = 0;          // CPU microseconds per event (the engine's unit of work)
     double seconds_per_cycle = 0;     // plate scenes: CPU seconds per drive cycle (0 for the cube)
     double bytes_per_particle = 0;    // engine memory (state, calendar, cells, spin) per particle
+    int repeats = 1;                  // intervals measured; the fields above are the median one's
+    double rate_min = 0, rate_max = 0;// slowest and fastest interval (collisions per CPU second)
 };
 
 // Throws std::invalid_argument for an unknown case name.

@@ -1,0 +1,43 @@
+// The MD benchmark's bookkeeping: medians of repeated intervals, the reported spread, memory per
+// particle within the budget, and clear errors for bad options. (Speeds are not asserted:
+// speed is measured by `granshock bench md`, never by timed tests.)
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "validation/bench_md.hpp"
+
+namespace gv = granshock::validation;
+
+TEST(BenchMd, MedianOfRepeatedIntervalsWithItsSpread) {
+    gv::MdBenchOptions o;
+    o.cases = {"cube-4000"};
+    o.quick = true;
+    o.repeats = 3;
+    const auto rs = gv::bench_md(o);
+    ASSERT_EQ(rs.size(), 1u);
+    const auto& r = rs[0];
+    EXPECT_EQ(r.repeats, 3);
+    EXPECT_EQ(r.grains, 4000);
+    EXPECT_FALSE(r.friction);
+    EXPECT_GT(r.collisions, 4000 * 100.0); // the quick interval is 200 events per grain
+    EXPECT_GT(r.events, r.collisions);     // cell crossings and stale events come on top
+    EXPECT_LE(r.rate_min, r.collisions_per_second);
+    EXPECT_GE(r.rate_max, r.collisions_per_second);
+    EXPECT_GT(r.rate_min, 0.0);
+    EXPECT_NEAR(r.us_per_collision, 1e6 / r.collisions_per_second, 1e-9 * r.us_per_collision);
+    EXPECT_GT(r.bytes_per_particle, 64.0); // at least the particle's cache line
+    EXPECT_LT(r.bytes_per_particle, 250.0); // the memory budget
+    const std::string table = gv::format_bench_md(rs);
+    EXPECT_NE(table.find("cube-4000"), std::string::npos);
+    EXPECT_NE(table.find("median of 3"), std::string::npos);
+}
+
+TEST(BenchMd, BadOptionsAreErrors) {
+    gv::MdBenchOptions o;
+    o.cases = {"cube-5000"};
+    EXPECT_THROW(gv::bench_md(o), std::invalid_argument);
+    o.cases = {"cube-4000"};
+    o.repeats = -1;
+    EXPECT_THROW(gv::bench_md(o), std::invalid_argument);
+}

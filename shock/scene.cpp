@@ -121,8 +121,6 @@ const std::vector<KeySpec>& schema() {
         add("md.seed", Kind::integer, true, "an integer >= 0", int_in(0, INT64_MAX));
         add("md.blocks", Kind::integer, false, "an integer from 1 to sampling.cycles (1: no error bars)", int_in(1, 100'000'000));
         add("md.tc", Kind::number, false, "a number >= 0 (0 turns the TC rule off)", num_in(0.0, 1e300));
-        add("md.shell", Kind::number, false, "a number in (0, 10]", [](const TomlValue& n) {
-            double x; return finite_num(n, x) && x > 0 && x <= 10; });
         add("md.check", Kind::boolean, false, "true or false");
         add("md.max_overlap", Kind::number, false, "a number in (0, 0.5]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.5; });
@@ -393,7 +391,6 @@ Scene parse_scene(const std::string& text, const std::string& origin,
         errors.push_back(fmt::format("{}: md.blocks = {}: must be at most sampling.cycles = {} (each block holds whole cycles)",
                                      origin, md.blocks, sm.cycles));
     md.tc = get_num(kv, "md.tc", 0.0);
-    md.shell = get_num(kv, "md.shell", 0.4);
     if (auto it = kv.find("md.check"); it != kv.end()) md.check = it->second.b;
     md.max_overlap = get_num(kv, "md.max_overlap", 1e-9);
 
@@ -485,8 +482,8 @@ std::string effective_toml(const Scene& s) {
                      "z_max = {}\n\n", sm.phases, num(sm.bin_width), sm.transient_cycles, sm.cycles, sm.fine_phases,
                      num(sm.z_max));
     const MdSettings& m = s.md;
-    t += fmt::format("[md]\nseed = {}\nblocks = {}\ntc = {}\nshell = {}\ncheck = {}\nmax_overlap = {}\n\n", m.seed, m.blocks,
-                     num(m.tc), num(m.shell), m.check ? "true" : "false", num(m.max_overlap));
+    t += fmt::format("[md]\nseed = {}\nblocks = {}\ntc = {}\ncheck = {}\nmax_overlap = {}\n\n", m.seed, m.blocks,
+                     num(m.tc), m.check ? "true" : "false", num(m.max_overlap));
     const ContinuumSettings& c = s.continuum;
     t += fmt::format("[continuum]\nclosure = {}\nrestitution = {}\nfriction = {}\nplate_bc = {}\nintegrator = {}\n"
                      "limiter = {}\ncells = {}\nlid_height = {}\nrtol = {}\natol = {}\ndensity_floor = {}\ncfl = {}\n",

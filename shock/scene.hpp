@@ -60,7 +60,6 @@ struct MdSettings {
     std::uint64_t seed = 1;
     int blocks = 10;            // independent blocks of cycles for standard errors (1: none, errors NaN)
     double tc = 0.0;            // TC safety net: collisions within tc of a partner's last are elastic; 0 = off
-    double shell = 0.4;         // neighbour-list shell thickness
     bool check = false;         // verify overlaps and event-time order after every event (slow)
     double max_overlap = 1e-9;  // deepest tolerated overlap before the run stops
 };

@@ -6,14 +6,23 @@
 #include <fmt/format.h>
 
 #include "shock/errors.hpp"
+#include "shock/scene.hpp"
 
 namespace granshock::validation {
 
 namespace {
 
 // The effective scene without its comment lines (which carry the version): two files are of the same
-// scene when their effective scenes agree key by key.
-std::string scene_body(const std::string& toml) {
+// scene when their effective scenes agree key by key. Each stored scene is read again with today's
+// schema first, so a key added since a file was written takes its default in both (a reference
+// written before md.neighbours existed is still the "cells" scene it was run with).
+std::string scene_body(const std::string& stored) {
+    std::string toml;
+    try {
+        toml = effective_toml(parse_scene(stored, "a stored scene"));
+    } catch (const SceneError& e) {
+        throw InputError(std::string("not comparable: a file's scene does not parse: ") + e.what());
+    }
     std::string out, line;
     for (std::size_t i = 0; i <= toml.size(); ++i) {
         if (i == toml.size() || toml[i] == '\n') {

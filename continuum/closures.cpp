@@ -40,10 +40,11 @@ void check_volume_fraction(double nu, const char* who) {
     }
 }
 
-// nu dg0/dnu, written without the factor (nu/nu_max)^(a-1), which diverges at nu = 0 although the
-// product with nu vanishes there.
-double nu_dg0_dnu(double nu) {
-    const double q = packing_term(nu);
+// nu dg0/dnu from the packing term q = (nu/nu_max)^a, written without the factor (nu/nu_max)^(a-1),
+// which diverges at nu = 0 although the product with nu vanishes there. Taking q as an argument lets
+// eval() and exchange() compute the one pow() of a state once (it was 2 of the 3 pow() calls per cell
+// and right-hand side; same arithmetic, bitwise the same result).
+double nu_dg0_dnu_of_q(double q) {
     const double g = 1.0 / (1.0 - q);
     return g0_exponent * g * g * q;
 }
@@ -124,7 +125,7 @@ public:
         const double q = packing_term(nu);
         const double g0v = 1.0 / (1.0 - q);
         const double G = nu * g0v;
-        const double nuGp = G + nu * nu_dg0_dnu(nu); // nu G'(nu) = n dG/dn
+        const double nuGp = G + nu * nu_dg0_dnu_of_q(q); // nu G'(nu) = n dG/dn
         const double dnG = G + nuGp;                 // d(nG)/dn
         const double sT = std::sqrt(T);
 
@@ -187,7 +188,7 @@ public:
         const double nu = volume_fraction(n);
         const double q = packing_term(nu);
         const double G = nu / (1.0 - q);
-        const double nuGp = G + nu * nu_dg0_dnu(nu);
+        const double nuGp = G + nu * nu_dg0_dnu_of_q(q);
         const RotationalRates r = cooling_->rates(T, Theta);
         // Collision rate per volume (12/sqrt(pi)) n G sqrt(T) times the per-collision averages.
         const double R = 12.0 / sqrt_pi * n * G * std::sqrt(T);

@@ -1,7 +1,7 @@
 #pragma once
 // Time integrators of the method-of-lines system, registered by name ([continuum] integrator):
-//   "sundials"  CVODE, variable-order BDF, Newton with a banded direct solver (SUNBandMatrix +
-//               SUNLinSol_Band) and CVODE's banded difference-quotient Jacobian; serial N_Vector.
+//   "sundials"  CVODE, variable-order BDF, Newton with a banded direct solver (SUNBandMatrix and our
+//               compiled band LU) and a banded difference-quotient Jacobian; serial N_Vector.
 //   "petsc"     PETSc TS, adaptive BDF2 on a DMDA (parallel with mpiexec), Newton with a Jacobian by
 //               finite differences with the DMDA's coloring and a direct LU (MUMPS) solve.
 //   "explicit"  Shu-Osher SSP-RK3 at the CFL limit, the reference the fast backends are measured against.

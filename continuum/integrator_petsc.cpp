@@ -126,6 +126,7 @@ private:
         // Jacobian structure and colouring from the DMDA stencil.
         pcheck(DMSetMatType(da_, MATAIJ), "DMSetMatType");
         pcheck(DMCreateMatrix(da_, &J_), "DMCreateMatrix");
+        pcheck(DMCreateMatrix(da_, &Jrhs_), "DMCreateMatrix");
         ISColoring iscoloring;
         pcheck(DMCreateColoring(da_, IS_COLORING_GLOBAL, &iscoloring), "DMCreateColoring");
         pcheck(MatFDColoringCreate(J_, iscoloring, &fdc_), "MatFDColoringCreate");
@@ -184,11 +185,14 @@ private:
         // iterates that depend on the round-off of the parallel LU, and mpiexec -n 2 then differs from
         // serial by ~1e-9 instead of ~1e-12.
         pcheck(SNESSetTolerances(snes, PETSC_DEFAULT, 1e-8, PETSC_DEFAULT, 10, PETSC_DEFAULT), "SNESSetTolerances");
-        // Reuse one Jacobian over many Newton iterations and steps (modified Newton, like CVODE): the
-        // colouring costs 5 dof right-hand sides plus an LU, far more than an iteration.
-        // Policy (like CVODE's): a fresh Jacobian every 20 steps, after a rejected step, or when the
-        // last Newton solve needed more than 5 iterations; otherwise the old factorisation is reused
-        // (lag -1), whatever step size it was formed with. The pre-step hook applies it.
+        // Reuse the right-hand side's Jacobian over many steps (like CVODE): the colouring costs 5 dof
+        // right-hand sides. Policy: a fresh colouring every 20 steps, after a rejected step, or when
+        // the last Newton solve needed more than 5 iterations; otherwise rhs_jacobian() hands TS the
+        // cached matrix. The Newton matrix shift I - J (and its LU) is rebuilt from the cached J when
+        // the step size has changed by more than 30 % since it was formed (CVODE's rule for its
+        // gamma), and kept otherwise (SNES lag -1). Reusing the factorisation whatever the step
+        // (the earlier policy) kept a shift that could be far off after the adaptive steps changed,
+        // and then the solves took 9-10 iterations and there were 2 rejections per 3 steps.
         pcheck(SNESSetLagJacobianPersists(snes, PETSC_TRUE), "SNESSetLagJacobianPersists");
         pcheck(SNESSetLagPreconditionerPersists(snes, PETSC_TRUE), "SNESSetLagPreconditionerPersists");
         pcheck(SNESSetLagJacobian(snes, -2), "SNESSetLagJacobian");
@@ -258,9 +262,16 @@ private:
 
     static PetscErrorCode rhs_jacobian(TS, PetscReal t, Vec U, Mat A, Mat P, void* ctx) {
         auto* self = static_cast<PetscTsBdf*>(ctx);
-        ++self->jac_evals_;
-        self->jac_time_ = t;
-        PetscCall(MatFDColoringApply(P, self->fdc_, U, self));
+        if (self->want_fresh_ || !self->have_jrhs_) {
+            ++self->jac_evals_;
+            self->jac_time_ = t;
+            PetscCall(MatFDColoringApply(P, self->fdc_, U, self));
+            PetscCall(MatCopy(P, self->Jrhs_, SAME_NONZERO_PATTERN));
+            self->have_jrhs_ = true;
+            self->want_fresh_ = false;
+        } else {
+            PetscCall(MatCopy(self->Jrhs_, P, SAME_NONZERO_PATTERN));
+        }
         if (A != P) {
             PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
             PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
@@ -281,9 +292,16 @@ private:
         const bool fresh = retry || ++self->steps_since_jac_ >= 20 || its > 5 || self->stage_calls_ == 0;
         ++self->stage_calls_;
         self->last_stage_start_ = t0;
-        if (fresh) self->steps_since_jac_ = 0;
-        PetscCall(SNESSetLagJacobian(self->snes_, fresh ? -2 : -1));
-        PetscCall(SNESSetLagPreconditioner(self->snes_, fresh ? -2 : -1));
+        if (fresh) {
+            self->steps_since_jac_ = 0;
+            self->want_fresh_ = true;
+        }
+        PetscReal dt = 0;
+        PetscCall(TSGetTimeStep(ts, &dt));
+        const bool reshift = fresh || !(self->factored_dt_ > 0) || std::abs(dt / self->factored_dt_ - 1.0) > 0.3;
+        if (reshift) self->factored_dt_ = dt;
+        PetscCall(SNESSetLagJacobian(self->snes_, reshift ? -2 : -1));
+        PetscCall(SNESSetLagPreconditioner(self->snes_, reshift ? -2 : -1));
         return 0;
     }
 
@@ -313,6 +331,7 @@ private:
         if (ts_) TSDestroy(&ts_);
         if (fdc_) MatFDColoringDestroy(&fdc_);
         if (J_) MatDestroy(&J_);
+        if (Jrhs_) MatDestroy(&Jrhs_);
         if (to_all_) VecScatterDestroy(&to_all_);
         if (Xall_) VecDestroy(&Xall_);
         if (Xi_) VecDestroy(&Xi_);
@@ -326,7 +345,9 @@ private:
     TS ts_ = nullptr;
     Vec X_ = nullptr, Xi_ = nullptr, Xall_ = nullptr, atolv_ = nullptr;
     VecScatter to_all_ = nullptr;
-    Mat J_ = nullptr;
+    Mat J_ = nullptr, Jrhs_ = nullptr; // Newton matrix (TS shifts it) and the cached right-hand side Jacobian
+    bool want_fresh_ = true, have_jrhs_ = false;
+    double factored_dt_ = 0; // step size the current Newton matrix was formed with
     MatFDColoring fdc_ = nullptr;
     PetscInt xs_ = 0, xm_ = 0;
     int colors_ = 0;

@@ -1,27 +1,31 @@
 // The SUNDIALS backend: CVODE's variable-order, variable-step BDF on the method-of-lines system, with
-// Newton iterations solved by banded LU (SUNBandMatrix + SUNLinSol_Band). The Jacobian is CVODE's banded
-// difference quotient: half bandwidth 3 dof - 1 (a cell's right-hand side reads two cells either side),
-// so one Jacobian costs 2 (3 dof - 1) + 1 right-hand sides, and CVODE reuses it over many steps. This
-// was the fastest of the SUNDIALS options tried (see the benchmark notes in the report of issue 4):
-// the system is small (a few thousand unknowns), so a direct band solve beats Krylov iterations, and
+// Newton iterations solved by banded LU on a SUNBandMatrix (half bandwidth 3 dof - 1: a cell's
+// right-hand side reads two cells either side) and a banded difference-quotient Jacobian grouped by
+// cells (dof * 5 right-hand sides per Jacobian), which CVODE reuses over many steps. This was the
+// fastest of the SUNDIALS options tried (see the benchmark notes in the report of issue 4): the system
+// is small (a few thousand unknowns), so a direct band solve beats Krylov iterations, and
 // NVECTOR_PETSC + SNES would add a parallel layer a 1D problem of this size does not need.
+// The vector kernels, band matrix operations and band LU are our compiled ones (sundials_kernels.hpp):
+// Debian's libsundials is built without optimisation, and its loops cost more than the physics.
 // Inadmissible states (n <= 0, T <= 0, nu >= nu_max) return a recoverable error, which makes CVODE
 // retry with a smaller step.
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <cvode/cvode.h>
 #include <cvode/cvode_proj.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_band.h>
 #include <sunmatrix/sunmatrix_band.h>
 
 #include <fmt/format.h>
 
 #include "continuum/integrator.hpp"
+#include "continuum/sundials_kernels.hpp"
 
 namespace granshock::continuum {
 
@@ -35,7 +39,10 @@ public:
             throw std::invalid_argument("sundials integrator: initial state has the wrong size");
         if (SUNContext_Create(nullptr, &ctx_)) throw std::runtime_error("SUNContext_Create failed");
         y_ = N_VNew_Serial(N, ctx_);
-        out_ = N_VNew_Serial(N, ctx_);
+        if (!y_) throw std::runtime_error("CVODE: allocation failed");
+        // Compiled vector kernels (sundials_kernels.hpp); CVODE clones y_, so all its vectors get them.
+        install_fast_serial_ops(y_);
+        out_ = N_VClone(y_);
         sd.to_internal(s.U0.data(), N_VGetArrayPointer(y_), sd.cells());
         mass0_ = sd.mass(s.U0.data());
         rtol_ = s.rtol;
@@ -45,7 +52,7 @@ public:
         CVodeSetErrHandlerFn(mem_, &CvodeBdf::error_handler, this);
         check(CVodeInit(mem_, &CvodeBdf::rhs, s.t0, y_), "CVodeInit");
         check(CVodeSetUserData(mem_, this), "CVodeSetUserData");
-        atolv_ = N_VNew_Serial(N, ctx_);
+        atolv_ = N_VClone(y_);
         {
             double* a = N_VGetArrayPointer(atolv_);
             const int d = sd.dof();
@@ -60,25 +67,36 @@ public:
         check(CVodeSVtolerances(mem_, s.rtol, atolv_), "CVodeSVtolerances");
         const sunindextype bw = sd.half_bandwidth();
         A_ = SUNBandMatrix(N, bw, bw, ctx_);
-        LS_ = SUNLinSol_Band(y_, A_, ctx_);
-        if (!A_ || !LS_) { release(); throw std::runtime_error("CVODE: band matrix allocation failed"); }
+        if (!A_) { release(); throw std::runtime_error("CVODE: band matrix allocation failed"); }
+        install_fast_band_ops(A_);
+        LS_ = make_band_lu_solver(y_, A_, ctx_);
         check(CVodeSetLinearSolver(mem_, LS_, A_), "CVodeSetLinearSolver");
+        check(CVodeSetJacFn(mem_, &CvodeBdf::jacobian), "CVodeSetJacFn");
+        fy_.resize(static_cast<std::size_t>(N));
+        ytmp_.resize(static_cast<std::size_t>(N));
+        ftmp_.resize(static_cast<std::size_t>(N));
         // BDF orders above 2 are not A-stable; the shock's weakly damped acoustic modes sit near the
         // imaginary axis, where CVODE's stability-limit detection lowers the order when needed.
         check(CVodeSetStabLimDet(mem_, SUNTRUE), "CVodeSetStabLimDet");
-        // n > 0 and the thermal energy (3/2) n T > 0 (and (3/2) n Theta >= 0) as component bounds:
-        // CVODE shortens a step whose result would violate them.
-        constraints_ = N_VNew_Serial(N, ctx_);
+        // The thermal energy (3/2) n T > 0 (and (3/2) n Theta >= 0) as component bounds: CVODE
+        // shortens a step whose result would violate them. n > 0 is NOT given to CVODE as a
+        // constraint: CVODE accepts a step with a small violation after moving the offending
+        // components onto the bound (acor -= v in cvCheckConstraints), a correction applied after the
+        // projection has seen the state, so the moved density would change the total mass (measured:
+        // relative drifts of 4e-8 .. 3e-6 at rtol >= 1e-3, where the vacuum cells' n crosses zero in
+        // the Newton iterates). The projection below rejects n <= 0 instead (a recoverable failure:
+        // CVODE retries with a shorter step), so the accepted state keeps n > 0 and its exact mass.
+        constraints_ = N_VClone(y_);
         double* c = N_VGetArrayPointer(constraints_);
         const int d = sd.dof();
         for (int i = 0; i < sd.cells(); ++i) {
-            c[i * d + 0] = 2.0;
+            c[i * d + 0] = 0.0;
             c[i * d + 1] = 0.0;
             c[i * d + 2] = 2.0;
             if (d == 4) c[i * d + 3] = 1.0;
         }
         check(CVodeSetConstraints(mem_, constraints_), "CVodeSetConstraints");
-        // After each step: reject (recoverably) a state with nu >= nu_max, and restore the total mass
+        // After each step: reject (recoverably) a state with n <= 0 or nu >= nu_max, and restore the total mass
         // that the inexact Newton solve with a difference-quotient Jacobian leaves off by ~1e-12.
         check(CVodeSetProjFn(mem_, &CvodeBdf::project), "CVodeSetProjFn");
         check(CVodeSetProjErrEst(mem_, SUNFALSE), "CVodeSetProjErrEst");
@@ -97,7 +115,7 @@ public:
     std::string description() const override {
         return fmt::format("sundials: CVODE BDF (orders 1-5, stability-limit detection) in (n, n w, 3/2 n T) with "
                            "positivity constraints and mass projection, Newton with banded LU "
-                           "(SUNLinSol_Band, half bandwidth {}), banded difference-quotient Jacobian",
+                           "(compiled band LU, half bandwidth {}), banded difference-quotient Jacobian",
                            sd_.half_bandwidth());
     }
 
@@ -141,7 +159,7 @@ public:
         SolverStats s;
         s.steps = nst;
         s.rejected_steps = netf + nsf;
-        s.rhs_evals = nfe + nfeLS;
+        s.rhs_evals = nfe + nfeLS + jac_rhs_evals_;
         s.jac_evals = nje;
         s.nonlinear_iters = nni;
         s.linear_iters = nli > 0 ? nli : nni; // a direct solve is one linear solve per Newton iteration
@@ -158,6 +176,59 @@ private:
         }
     }
 
+    // Banded difference-quotient Jacobian. A cell's right-hand side reads only the cells within
+    // Semidiscretization::stencil_width = 2 of it, so perturbing the same component of every fifth cell
+    // at once gives independent columns: 5 dof groups (15 right-hand sides for dof 3) instead of the
+    // 2 (3 dof - 1) + 1 = 17 of CVODE's generic band DQ, whose per-column increments it otherwise
+    // copies: max(sqrt(eps) |y_j|, minInc / ewt_j), minInc = 1000 |h| eps N ||f||_wrms. Written out so
+    // that it runs compiled (see sundials_kernels.hpp) and fills the band storage directly.
+    static int jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* data, N_Vector ewt_tmp, N_Vector,
+                        N_Vector) {
+        auto* self = static_cast<CvodeBdf*>(data);
+        const Semidiscretization& sd = self->sd_;
+        const sunindextype N = sd.size();
+        const int d = sd.dof(), M = sd.cells();
+        constexpr int sw = Semidiscretization::stencil_width, period = 2 * sw + 1;
+        const double* yd = N_VGetArrayPointer(y);
+        const double* f0 = N_VGetArrayPointer(fy);
+        if (CVodeGetErrWeights(self->mem_, ewt_tmp) < 0) return -1;
+        const double* ewt = N_VGetArrayPointer(ewt_tmp);
+        realtype h = 0;
+        CVodeGetCurrentStep(self->mem_, &h);
+        const double uround = DBL_EPSILON, srur = std::sqrt(uround);
+        const double fnorm = N_VWrmsNorm(fy, ewt_tmp);
+        const double min_inc = fnorm != 0.0 ? 1000.0 * std::abs(h) * uround * static_cast<double>(N) * fnorm : 1.0;
+        double* yt = self->ytmp_.data();
+        double* ft = self->ftmp_.data();
+        std::copy(yd, yd + N, yt);
+        for (int c0 = 0; c0 < std::min(period, M); ++c0)
+            for (int k = 0; k < d; ++k) {
+                for (int cell = c0; cell < M; cell += period) {
+                    const sunindextype j = static_cast<sunindextype>(cell) * d + k;
+                    yt[j] += std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+                }
+                ++self->jac_rhs_evals_;
+                bool ok = false;
+                try {
+                    ok = sd.rhs_internal(t, yt, ft);
+                } catch (...) {
+                    return -1;
+                }
+                if (!ok) return 1; // recoverable: CVODE retries the step shorter
+                for (int cell = c0; cell < M; cell += period) {
+                    const sunindextype j = static_cast<sunindextype>(cell) * d + k;
+                    yt[j] = yd[j];
+                    const double inv = 1.0 / std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+                    double* col = SM_COLUMN_B(J, j);
+                    // Rows of the cells within the stencil (inside the band: |i - j| <= (sw + 1) d - 1).
+                    const sunindextype i0 = std::max<sunindextype>(0, static_cast<sunindextype>(cell - sw) * d);
+                    const sunindextype i1 = std::min<sunindextype>(N - 1, static_cast<sunindextype>(cell + sw + 1) * d - 1);
+                    for (sunindextype i = i0; i <= i1; ++i) col[i - j] = inv * (ft[i] - f0[i]);
+                }
+            }
+        return 0;
+    }
+
     static int project(realtype, N_Vector ycur, N_Vector corr, realtype, N_Vector, void* data) {
         auto* self = static_cast<CvodeBdf*>(data);
         const double* y = N_VGetArrayPointer(ycur);
@@ -166,7 +237,8 @@ private:
         double mass = 0.0, rsum = 0.0;
         for (int i = 0; i < M; ++i) {
             const double n = y[i * d];
-            if (!(volume_fraction(n) < nu_max) || !std::isfinite(n)) return 1; // too long a step: retry shorter
+            // too long a step: retry shorter
+            if (!(n > 0.0) || !(volume_fraction(n) < nu_max) || !std::isfinite(n)) return 1;
             mass += n;
             const double r = self->rtol_ * std::abs(n) + self->atol_;
             rsum += r * r;
@@ -217,6 +289,8 @@ private:
     double t_ = 0, t_prev_ = 0, t_final_hint_ = 0;
     bool stepped_ = false;
     std::string last_error_;
+    std::vector<double> fy_, ytmp_, ftmp_;
+    long jac_rhs_evals_ = 0;
 };
 
 } // namespace

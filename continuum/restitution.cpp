@@ -20,7 +20,11 @@ double restitution_of_speed(double e0, double v) {
 
 ValueSlope restitution_of_temperature(double e0, double T) {
     if (T >= 1.0) return {e0, 0.0}; // the floor e0 is reached at T = 1 for any e0
-    const double t38 = std::pow(T, 0.375);
+    // T^(3/8) as the cube of T^(1/8) = sqrt(sqrt(sqrt(T))): three correctly rounded square roots and
+    // two products (within a few ulp of pow) at a fraction of pow()'s cost; this runs once per cell
+    // and right-hand side, where it was a fifth of the closure's time.
+    const double t8 = std::sqrt(std::sqrt(std::sqrt(T)));
+    const double t38 = t8 * t8 * t8;
     return {1.0 - (1.0 - e0) * t38, -(1.0 - e0) * 0.375 * t38 / T};
 }
 

@@ -23,10 +23,13 @@ std::string num(double v) { return fmt::format("{}", v); }
 
 Profile run(const std::string& scene, const Overrides& ov) { return continuum::solve(load_scene(scene, ov), RunControl{}); }
 
-Overrides base_overrides(const ContinuumBenchOptions& o, const std::string& integ, int cells, double rtol) {
-    return {{"continuum.integrator", integ}, {"continuum.cells", std::to_string(cells)},
+Overrides base_overrides(const ContinuumBenchOptions& o, const std::string& scene, const std::string& integ, int cells,
+                         double rtol, const std::string& limiter) {
+    const auto it = o.transient_cycles_of_scene.find(scene);
+    const int transient = it != o.transient_cycles_of_scene.end() ? it->second : o.transient_cycles;
+    return {{"continuum.integrator", integ}, {"continuum.cells", std::to_string(cells)}, {"continuum.limiter", limiter},
             {"continuum.rtol", num(rtol)}, {"continuum.atol", num(rtol * 1e-2)},
-            {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
+            {"sampling.transient_cycles", std::to_string(transient)},
             {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)}};
 }
 
@@ -46,10 +49,11 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
     auto log = [&](const std::string& s) { if (o.log) o.log(s); };
     for (const std::string& scene : o.scenes) {
         log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
-        const Profile ref = run(scene, base_overrides(o, "sundials", o.reference_cells, o.reference_rtol));
+        const Profile ref = run(scene, base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter));
         ContinuumBenchRow rr;
         rr.scene = scene;
         rr.integrator = "sundials";
+        rr.limiter = o.reference_limiter;
         rr.cells = o.reference_cells;
         rr.rtol = o.reference_rtol;
         rr.cpu_per_cycle = ref.stats.at("cpu_seconds_per_cycle");
@@ -61,17 +65,22 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
         rows.push_back(rr);
         // Cost per cycle of each backend seen so far per cell, to skip hopeless runs (explicit, fine grids).
         std::map<std::string, double> last_cost_per_cell2;
+        for (const std::string& limiter : o.limiters)
         for (const std::string& integ : o.integrators) {
             const std::vector<double> tols = integ == "explicit" ? std::vector<double>{o.rtols.front()} : o.rtols;
             for (int cells : o.cells) {
                 for (double rtol : tols) {
-                    if (cells == o.reference_cells && integ == "sundials" && rtol == o.reference_rtol) continue;
+                    if (cells == o.reference_cells && integ == "sundials" && rtol == o.reference_rtol &&
+                        limiter == o.reference_limiter)
+                        continue;
                     ContinuumBenchRow r;
                     r.scene = scene;
                     r.integrator = integ;
+                    r.limiter = limiter;
                     r.cells = cells;
                     r.rtol = integ == "explicit" ? 0.0 : rtol;
-                    const auto it = last_cost_per_cell2.find(integ);
+                    const std::string key = integ + "/" + limiter;
+                    const auto it = last_cost_per_cell2.find(key);
                     // Explicit cost grows like cells^3 (diffusive limit), implicit like cells^2 at worst.
                     const double est = it == last_cost_per_cell2.end() ? 0.0 : it->second * cells * cells *
                                                                                (integ == "explicit" ? cells : 1.0);
@@ -80,9 +89,9 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
                         rows.push_back(r);
                         continue;
                     }
-                    log(fmt::format("{}: {} {} cells rtol {}", scene, integ, cells, rtol));
+                    log(fmt::format("{}: {} {} {} cells rtol {}", scene, integ, limiter, cells, rtol));
                     try {
-                        const Profile p = run(scene, base_overrides(o, integ, cells, rtol));
+                        const Profile p = run(scene, base_overrides(o, scene, integ, cells, rtol, limiter));
                         const auto [enu, eT] = profile_errors(p, ref);
                         r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
                         r.wall_per_cycle = p.stats.at("wall_seconds_per_cycle");
@@ -93,7 +102,7 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
                         r.jac_evals = p.stats.at("solver_jac_evals");
                         const double c = r.cpu_per_cycle / (static_cast<double>(cells) * cells *
                                                             (integ == "explicit" ? cells : 1.0));
-                        last_cost_per_cell2[integ] = std::max(last_cost_per_cell2[integ], c);
+                        last_cost_per_cell2[key] = std::max(last_cost_per_cell2[key], c);
                     } catch (const std::exception& e) {
                         r.note = std::string("failed: ") + e.what();
                     }
@@ -106,13 +115,13 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
 }
 
 std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows) {
-    std::string s = fmt::format("{:<20} {:<9} {:>6} {:>8} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>7}  {}\n", "scene",
-                                "backend", "cells", "rtol", "cpu_ms/cyc", "wall_ms/cyc", "E_nu", "E_T", "steps",
+    std::string s = fmt::format("{:<20} {:<9} {:<8} {:>6} {:>8} {:>12} {:>12} {:>9} {:>9} {:>9} {:>9} {:>7}  {}\n", "scene",
+                                "backend", "limiter", "cells", "rtol", "cpu_ms/cyc", "wall_ms/cyc", "E_nu", "E_T", "steps",
                                 "rhs", "jac", "note");
     for (const auto& r : rows)
-        s += fmt::format("{:<20} {:<9} {:>6} {:>8.0e} {:>12.1f} {:>12.1f} {:>9.2e} {:>9.2e} {:>9.0f} {:>9.0f} {:>7.0f}  {}\n",
-                         r.scene, r.integrator, r.cells, r.rtol, 1e3 * r.cpu_per_cycle, 1e3 * r.wall_per_cycle, r.E_nu,
-                         r.E_T, r.steps, r.rhs_evals, r.jac_evals, r.note);
+        s += fmt::format("{:<20} {:<9} {:<8} {:>6} {:>8.0e} {:>12.1f} {:>12.1f} {:>9.2e} {:>9.2e} {:>9.0f} {:>9.0f} {:>7.0f}  {}\n",
+                         r.scene, r.integrator, r.limiter, r.cells, r.rtol, 1e3 * r.cpu_per_cycle, 1e3 * r.wall_per_cycle,
+                         r.E_nu, r.E_T, r.steps, r.rhs_evals, r.jac_evals, r.note);
     return s;
 }
 

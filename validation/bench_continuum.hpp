@@ -8,6 +8,7 @@
 // Cost: CPU and wall seconds per cycle (solve()'s own statistics; the machine is shared, so CPU time
 // is the robust number).
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -20,9 +21,19 @@ struct ContinuumBenchOptions {
     std::vector<std::string> integrators = {"sundials", "petsc", "explicit"};
     std::vector<int> cells = {100, 200, 400, 800, 1600, 3200};
     std::vector<double> rtols = {1e-3, 1e-4, 1e-5}; // implicit backends; explicit runs once per grid
+    // Slope limiters ([continuum] limiter) of the ladder runs; "vanleer" reaches a given E_nu on fewer
+    // cells than "minmod" (measured in the issue-4 report). The reference uses reference_limiter.
+    // (Callers that key rows by integrator and rtol only, e.g. bench_accuracy, should keep one limiter.)
+    std::vector<std::string> limiters = {"minmod"};
+    std::string reference_limiter = "minmod";
     int reference_cells = 3200;                     // reference: sundials at rtol 1e-7 on this grid
     double reference_rtol = 1e-7;
     int transient_cycles = 4;
+    // Scenes that need a longer transient to reach their limit cycle (measured in the issue-4 report:
+    // the frictional layer at 800 cells changes by E_nu 4 % / E_T 24 % between 4 and 8 transient
+    // cycles, 1.7 % / 5 % between 8 and 12 and 0.24 % / 0.7 % between 12 and 16; with 4 cycles its
+    // "grid error" was this transient, not the discretisation). Overrides transient_cycles.
+    std::map<std::string, int> transient_cycles_of_scene = {{"shock-frictional", 16}};
     int cycles = 2;
     int phases = 20;
     // Skip runs whose estimated cost exceeds this many CPU seconds per cycle (explicit on fine grids).
@@ -31,7 +42,7 @@ struct ContinuumBenchOptions {
 };
 
 struct ContinuumBenchRow {
-    std::string scene, integrator;
+    std::string scene, integrator, limiter;
     int cells = 0;
     double rtol = 0;
     double cpu_per_cycle = 0, wall_per_cycle = 0;

@@ -1,0 +1,33 @@
+// Loose tolerances keep mass exact. At rtol >= 1e-3 the Newton iterates of near-vacuum cells cross
+// n = 0; CVODE's constraint handling used to move them back onto the bound after the mass projection
+// had run, and the run stopped on a relative mass drift of 1e-7 .. 3e-6 (400 cells, rtol 1e-3, in the
+// first cycle). n > 0 is now enforced by the projection itself (integrator_sundials.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "continuum/solver.hpp"
+#include "shock/scene.hpp"
+
+namespace {
+
+using namespace granshock;
+
+TEST(ContinuumTolerance, LooseToleranceKeepsMassExact) {
+    for (const char* rtol : {"1e-3", "1e-2"}) {
+        const double rt = std::stod(rtol);
+        const Scene s = load_scene("shock-frictionless",
+                                   {{"continuum.integrator", "sundials"}, {"continuum.cells", "400"},
+                                    {"continuum.rtol", rtol}, {"continuum.atol", std::to_string(rt * 1e-2)},
+                                    {"sampling.transient_cycles", "1"}, {"sampling.cycles", "1"},
+                                    {"sampling.phases", "10"}});
+        Profile p;
+        ASSERT_NO_THROW(p = continuum::solve(s, RunControl{})) << "rtol " << rtol;
+        EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13) << "rtol " << rtol;
+        EXPECT_GT(p.stats.at("min_density"), 0.0);
+        EXPECT_GT(p.stats.at("min_temperature"), 0.0);
+    }
+}
+
+} // namespace

@@ -1,11 +1,18 @@
 // granshock bench: the benchmarks. MD: collisions per second, microseconds per collision and bytes per
 // particle on the cases. Continuum: run time per cycle against the error of nu and T, for each
-// backend over a ladder of grids and tolerances. Also the continuum stability sweep.
+// backend over a ladder of grids and tolerances. MD error: statistical error against cycles averaged,
+// with the fitted exponent. Accuracy: both, and the cost of each engine to reach the same E_nu (also as
+// JSON with --json). Also the stability sweeps.
 #include <cstdio>
+#include <fstream>
 
 #include <fmt/format.h>
 
 #include "cli/commands.hpp"
+#include "shock/errors.hpp"
+#include "shock/output_file.hpp"
+#include "shock/scene.hpp"
+#include "validation/bench_accuracy.hpp"
 #include "validation/bench_continuum.hpp"
 #include "validation/bench_md.hpp"
 #include "validation/stress_md.hpp"
@@ -13,27 +20,50 @@
 namespace granshock::cli {
 
 Runner add_bench_command(CLI::App& app) {
-    auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates and memory; continuum run time against error; "
-                                            "the stability sweeps (md-stress, continuum-stress)");
+    auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates and memory; continuum run time against error; MD "
+                                            "statistical error against cycles (md-error); the cost of each engine at equal "
+                                            "accuracy (accuracy); the stability sweeps (md-stress, continuum-stress)");
     auto what = std::make_shared<std::string>("all");
     auto quick = std::make_shared<bool>(false);
     auto cases = std::make_shared<std::vector<std::string>>();
-    cmd->add_option("what", *what, "md, continuum, md-stress, continuum-stress or all (the benchmarks, not the sweeps)")
-        ->check(CLI::IsMember({"md", "continuum", "md-stress", "continuum-stress", "all"}))
+    auto sets = std::make_shared<std::vector<std::string>>();
+    auto cycles = std::make_shared<std::vector<int>>();
+    auto transient = std::make_shared<int>(-1);
+    auto json_path = std::make_shared<std::string>();
+    auto force = std::make_shared<bool>(false);
+    cmd->add_option("what", *what, "md, continuum, md-error, accuracy, md-stress, continuum-stress or all (md, continuum and "
+                                   "accuracy; not the sweeps)")
+        ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "md-stress", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
-    cmd->add_option("--case", *cases, "MD cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
-                                      "cube-4000, cube-171500); default all");
-    return [what, quick, cases]() -> int {
+    cmd->add_option("--case", *cases, "md: cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
+                                      "cube-4000, cube-171500); md-error and accuracy: scenes (default: both shock scenes)");
+    cmd->add_option("--set", *sets, "md-error: override a scene key in every scene (repeatable)")->type_name("KEY=VALUE");
+    cmd->add_option("--cycles", *cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
+                                         "reference (default 5 10 20 40 80; --quick 2 4 8)")
+        ->delimiter(',');
+    cmd->add_option("--transient", *transient, "md-error, accuracy: transient cycles per MD run (default: the scene's; --quick 2)");
+    cmd->add_option("--json", *json_path, "accuracy, all: also write the accuracy results (MD runs, continuum rows, the "
+                                          "equal-accuracy table) to this JSON file");
+    cmd->add_flag("--force", *force, "Replace an existing --json file");
+    return [what, quick, cases, sets, cycles, transient, json_path, force]() -> int {
         auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
-        if (*what == "md" || *what == "all") {
-            validation::MdBenchOptions o;
-            o.cases = *cases;
-            o.quick = *quick;
-            o.log = log;
-            fmt::print("{}\n", validation::format_bench_md(validation::bench_md(o)));
+        const bool acc = *what == "accuracy" || *what == "all";
+        if (!json_path->empty() && !acc) throw InputError("bench: --json is written by 'accuracy' and 'all' only");
+        if (!json_path->empty()) check_output_path(*json_path, *force); // before hours of benchmarks, not after
+        if (!sets->empty() && *what != "md-error")
+            throw InputError("bench: --set applies to md-error only (the continuum ladder of 'accuracy' runs the scenes as "
+                             "they are, so MD and continuum would differ)");
+        validation::MdErrorOptions mo;
+        if (*what != "md") {
+            if (!cases->empty()) mo.scenes = *cases;
+            for (const auto& s : *sets) mo.overrides.push_back(parse_override(s));
+            if (*quick) mo.cycles = {2, 4, 8};
+            if (!cycles->empty()) mo.cycles = *cycles;
+            mo.transient_cycles = *transient >= 0 ? *transient : (*quick ? 2 : -1);
+            mo.log = log;
         }
-        if (*what == "continuum" || *what == "all") {
+        auto continuum_options = [&]() {
             validation::ContinuumBenchOptions o;
             if (*quick) {
                 o.cells = {100, 200};
@@ -43,7 +73,49 @@ Runner add_bench_command(CLI::App& app) {
                 o.cycles = 1;
             }
             o.log = log;
-            fmt::print("{}\n", validation::format_bench_continuum(validation::bench_continuum(o)));
+            return o;
+        };
+        if (*what == "md" || *what == "all") {
+            validation::MdBenchOptions o;
+            o.cases = *cases; // 'all': the same names are the accuracy benchmark's scenes
+            o.quick = *quick;
+            o.log = log;
+            fmt::print("{}\n", validation::format_bench_md(validation::bench_md(o)));
+        }
+        std::vector<validation::ContinuumBenchRow> continuum_rows;
+        if (*what == "continuum" || *what == "all") {
+            continuum_rows = validation::bench_continuum(continuum_options());
+            fmt::print("{}\n", validation::format_bench_continuum(continuum_rows));
+        }
+        if (*what == "md-error") {
+            fmt::print("{}", validation::format_bench_md_error(validation::bench_md_error(mo)));
+        }
+        if (acc) {
+            validation::AccuracyOptions o;
+            o.md = mo;
+            o.continuum = continuum_options();
+            // The cheapest backend (the continuum benchmark compares backends; 'all' passes its rows in).
+            o.continuum.integrators = {"sundials"};
+            if (!*quick) {
+                // The error-against-grid ladder of the README's continuum table (sundials, rtol 1e-4).
+                o.continuum.rtols = {1e-4};
+                o.continuum.cells = {100, 200, 400, 800};
+                o.continuum.reference_cells = 1600;
+            }
+            // 'all' has just measured the continuum: the table uses those rows (every backend and tolerance).
+            const auto r = validation::bench_accuracy(o, *what == "all" ? &continuum_rows : nullptr);
+            fmt::print("{}", validation::format_bench_md_error(r.md));
+            if (*what == "accuracy") fmt::print("{}\n", validation::format_bench_continuum(r.continuum));
+            fmt::print("{}\n", validation::format_equal_accuracy(r.table));
+            if (!json_path->empty()) {
+                AtomicOutput out(*json_path, *force);
+                std::ofstream f(out.temp_path());
+                f << validation::accuracy_json(r).dump(1) << '\n';
+                f.close();
+                if (!f) throw std::runtime_error(fmt::format("cannot write {}", *json_path));
+                out.commit();
+                fmt::print("accuracy results: {}\n", *json_path);
+            }
         }
         if (*what == "md-stress") {
             validation::MdStressOptions o;

@@ -7,6 +7,8 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "cli_run_command.hpp"
 #include <sys/wait.h>
 
 #include "shock/profile_io.hpp"
@@ -17,23 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-    int code;
-    std::string out; // stdout and stderr together
-};
-
-Result run(const std::string& args) {
-    const std::string cmd = std::string(GRANSHOCK_BINARY) + " " + args + " 2>&1";
-    Result r{-1, {}};
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+using Result = granshock::testing::CommandResult;
+Result run(const std::string& args) { return granshock::testing::run_granshock(args); }
 
 std::string scratch(const std::string& name) {
     fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli";

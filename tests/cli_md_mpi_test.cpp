@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "cli_run_command.hpp"
 #include <sys/wait.h>
 
 #include "md/simulation.hpp"
@@ -32,13 +34,9 @@ std::string sets() {
 }
 
 int shell(const std::string& cmd, std::string& out) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    if (!p) return -1;
-    std::array<char, 4096> buf{};
-    std::size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-    const int status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const auto r = granshock::testing::run_command(cmd);
+    out += r.out;
+    return r.code;
 }
 
 void expect_merge_of_two(const Profile& f) {

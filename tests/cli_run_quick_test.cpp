@@ -1,12 +1,14 @@
 // The main job's smoke version end to end: `granshock run --quick` runs both engines on both default
-// scenes and writes a report whose metrics.json parses, holds every comparison, and whose page and
-// figures exist.
+// scenes and writes a report whose metrics.json parses, holds every comparison and the run-time-against-
+// error points, and whose page and figures (the Theta, w and benchmark figures among them) exist.
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
+
+#include "cli_run_command.hpp"
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
@@ -15,14 +17,9 @@ namespace fs = std::filesystem;
 TEST(CliRun, QuickMainJobWritesACompleteReport) {
     const fs::path dir = fs::path(::testing::TempDir()) / "granshock_run_quick";
     fs::remove_all(dir);
-    const std::string cmd = std::string(GRANSHOCK_BINARY) + " run --quick -o " + dir.string() + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    ASSERT_NE(p, nullptr);
-    std::string out;
-    std::array<char, 4096> buf{};
-    for (std::size_t n; (n = fread(buf.data(), 1, buf.size(), p)) > 0;) out.append(buf.data(), n);
-    const int status = pclose(p);
-    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+    const auto r = granshock::testing::run_granshock("run --quick -o " + dir.string());
+    const std::string& out = r.out;
+    ASSERT_EQ(r.code, 0) << out;
     EXPECT_NE(out.find("report: "), std::string::npos) << out; // says where the report is
 
     ASSERT_TRUE(fs::exists(dir / "index.html"));
@@ -32,8 +29,32 @@ TEST(CliRun, QuickMainJobWritesACompleteReport) {
     EXPECT_EQ(m["inputs"].size(), 5u); // MD and continuum frictionless; MD and two continuum models frictional
     ASSERT_TRUE(m.contains("comparisons"));
     EXPECT_GE(m["comparisons"].size(), 3u); // MD against each continuum run at least
-    for (const char* f : {"profiles_nu.png", "profiles_T.png", "spacetime.png", "pressure_com.png"})
+    for (const char* f : {"profiles_nu.png", "profiles_T.png", "profiles_Theta.png", "profiles_w.png", "spacetime.png",
+                          "pressure_com.png", "benchmark.png"})
         EXPECT_GT(fs::file_size(dir / "figures" / f), 10000u) << f;
+    // The run-time-against-error points: each MD run (its own error at its wall time, and its law), and each
+    // continuum run on two coarser grids against itself (the reference).
+    ASSERT_TRUE(m.contains("benchmark"));
+    int md_runs = 0, md_law = 0, c_runs = 0, c_refs = 0;
+    for (const auto& b : m["benchmark"]) {
+        const std::string kind = b["kind"];
+        if (b["engine"] == "md") {
+            (kind == "run" ? md_runs : md_law)++;
+        } else if (kind == "reference") {
+            ++c_refs;
+            EXPECT_TRUE(b["E_nu"].is_null());
+        } else {
+            ++c_runs;
+        }
+        if (kind != "reference") {
+            EXPECT_GT(b["E_nu"].get<double>(), 0.0) << b.dump();
+            EXPECT_GT(b["wall_seconds"].get<double>(), 0.0) << b.dump();
+        }
+    }
+    EXPECT_EQ(md_runs, 2);      // frictionless and frictional
+    EXPECT_GT(md_law, 10);
+    EXPECT_EQ(c_refs, 3);       // one per continuum run (frictionless; frictional with two models)
+    EXPECT_EQ(c_runs, 6);       // two coarser grids each
     for (const auto& e : fs::directory_iterator(dir / "profiles")) {
         if (e.path().extension() == ".h5") {
             EXPECT_GT(fs::file_size(e.path()), 1000u);

@@ -58,7 +58,16 @@ std::vector<ReportInput> make_inputs(const fs::path& dir) {
             t.U = friction ? 6.5 : 8.0;
             t.T_behind = friction ? 2.5 : 4.0;
             if (!md) { t.U *= 1.05; t.nu_scale = 1.1; }
-            const Profile p = make_toy_profile(t);
+            Profile p = make_toy_profile(t);
+            if (friction) {
+                // Rotation: Theta = T / 3 (with errors for the MD-like file), so that the Theta panels are drawn.
+                p.Theta = p.T;
+                for (double& x : p.Theta.v) x /= 3.0;
+                if (md) {
+                    p.Theta_err = p.T_err;
+                    for (double& x : p.Theta_err.v) x /= 3.0;
+                }
+            }
             const std::string name = std::string(md ? "md" : "continuum") + (friction ? "-frictional" : "-frictionless");
             const std::string path = (dir / (name + ".h5")).string();
             write_profile(p, path, true);
@@ -78,8 +87,20 @@ TEST(ValidationReport, WritesMetricsAndASelfContainedPage) {
     const auto inputs = make_inputs(dir);
     const fs::path out = dir / "report";
     ReportOptions opt;
-    opt.benchmark = nlohmann::json::array({{{"label", "continuum, 400 cells"}, {"wall_seconds", 35.0}, {"E_nu", 0.1}, {"E_T", 0.05}},
-                                           {{"label", "continuum, 800 cells"}, {"wall_seconds", 80.0}, {"E_nu", 0.07}, {"E_T", 0.04}}});
+    // Points as the main job passes them: a continuum series of two grids and its reference, an MD run with
+    // its law; and one plain point without a series (the older form).
+    opt.benchmark = nlohmann::json::array(
+        {{{"label", "100 cells"}, {"series", "continuum, frictionless"}, {"engine", "continuum"}, {"kind", "run"},
+          {"cells", 100}, {"wall_seconds", 1.0}, {"E_nu", 0.1}, {"E_T", 0.05}},
+         {{"label", "200 cells"}, {"series", "continuum, frictionless"}, {"engine", "continuum"}, {"kind", "run"},
+          {"cells", 200}, {"wall_seconds", 3.0}, {"E_nu", 0.04}, {"E_T", 0.03}},
+         {{"label", "400 cells"}, {"series", "continuum, frictionless"}, {"engine", "continuum"}, {"kind", "reference"},
+          {"cells", 400}, {"wall_seconds", 9.0}, {"E_nu", nullptr}, {"E_T", nullptr}},
+         {{"label", "200 cycles"}, {"series", "MD, frictionless"}, {"engine", "md"}, {"kind", "run"}, {"cycles", 200},
+          {"wall_seconds", 60.0}, {"E_nu", 0.01}, {"E_T", 0.02}},
+         {{"label", ""}, {"series", "MD, frictionless"}, {"engine", "md"}, {"kind", "law"}, {"cycles", 50},
+          {"wall_seconds", 15.0}, {"E_nu", 0.02}, {"E_T", 0.04}},
+         {{"label", "continuum, 800 cells"}, {"wall_seconds", 80.0}, {"E_nu", 0.07}, {"E_T", 0.04}}});
     const ReportResult r = write_report(inputs, out.string(), opt);
     EXPECT_EQ(r.comparisons, 4u); // MD vs continuum in each group, and each engine across the groups
     EXPECT_TRUE(r.warnings.empty());
@@ -153,11 +174,13 @@ TEST(ValidationReport, WritesMetricsAndASelfContainedPage) {
     const std::string page = slurp(out / "index.html");
     EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
     EXPECT_NE(page.find("</html>"), std::string::npos);
-    EXPECT_EQ(count(page, "src=\"data:image/png;base64,"), 7u); // 2 profile figures, maps, pressure, front, metrics, benchmark
+    // 4 profile figures (nu, T, Theta, w), maps, pressure, front, metrics, benchmark.
+    EXPECT_EQ(count(page, "src=\"data:image/png;base64,"), 9u);
     EXPECT_EQ(count(page, "src=\"http"), 0u);                   // nothing external
     for (const auto& i : inputs) EXPECT_NE(page.find(i.label), std::string::npos) << i.label;
     for (const char* s : {"Shock diagnostics", "Comparison metrics", "Run statistics", "Collision rates", "Run cost",
-                          "Mach number", "Run time against error"})
+                          "Mach number", "Run time against error", "Rotational temperature profiles", "Velocity profiles",
+                          "continuum cells with ν ≥ 0.001", "MD bins with ν ≥ 0.01", "1/√cycles law"})
         EXPECT_NE(page.find(s), std::string::npos) << s;
     // The first image decodes to a PNG (base64 of the PNG signature starts with iVBORw0KGgo).
     const std::size_t img = page.find("base64,");
@@ -166,11 +189,46 @@ TEST(ValidationReport, WritesMetricsAndASelfContainedPage) {
         const std::string n = e.path().filename().string();
         EXPECT_TRUE(n == "index.html" || n == "metrics.json" || n == "figures") << "left over: " << n;
     }
-    EXPECT_TRUE(fs::exists(out / "figures" / "spacetime.png"));
+    for (const char* f : {"spacetime.png", "profiles_w.png", "profiles_Theta.png", "benchmark.png"})
+        EXPECT_TRUE(fs::exists(out / "figures" / f)) << f;
+    EXPECT_DOUBLE_EQ(m["plot_masks"]["continuum_nu_min"].get<double>(), 1e-3);
+    EXPECT_DOUBLE_EQ(m["plot_masks"]["md_nu_min"].get<double>(), 0.01);
+    EXPECT_EQ(m["benchmark"].size(), 6u);
+    // The benchmark table lists the runs and the reference, not the law's points.
+    EXPECT_NE(page.find("<td>reference</td>"), std::string::npos);
+    EXPECT_EQ(page.find("<td>law</td>"), std::string::npos);
 
     // ---- an existing report is kept unless forced
     EXPECT_THROW(write_report(inputs, out.string(), opt), InputError);
     EXPECT_TRUE(fs::exists(out / "index.html"));
+}
+
+TEST(ValidationReport, MasksAreOptionsAndThetaOnlyWhereRotationExists) {
+    const fs::path dir = fresh_dir("masks");
+    auto inputs = make_inputs(dir);
+    inputs.resize(2); // the frictionless pair: no input carries Theta
+    const fs::path out = dir / "report";
+    ReportOptions opt;
+    opt.mask_nu_continuum = 0.002;
+    opt.mask_nu_md = 0.05;
+    write_report(inputs, out.string(), opt);
+    const nlohmann::json m = nlohmann::json::parse(slurp(out / "metrics.json"));
+    EXPECT_DOUBLE_EQ(m["plot_masks"]["continuum_nu_min"].get<double>(), 0.002);
+    const std::string page = slurp(out / "index.html");
+    EXPECT_NE(page.find("continuum cells with ν ≥ 0.002"), std::string::npos);
+    EXPECT_NE(page.find("MD bins with ν ≥ 0.05"), std::string::npos);
+    EXPECT_EQ(page.find("Rotational temperature profiles"), std::string::npos);
+    EXPECT_FALSE(fs::exists(out / "figures" / "profiles_Theta.png"));
+    EXPECT_TRUE(fs::exists(out / "figures" / "profiles_w.png"));
+    EXPECT_FALSE(fs::exists(out / "figures" / "benchmark.png")); // no benchmark data, no figure
+    // Bad masks and malformed benchmark data are input errors.
+    opt.mask_nu_md = -1;
+    EXPECT_THROW(report_metrics(inputs, opt), InputError);
+    opt.mask_nu_md = 0.01;
+    opt.benchmark = nlohmann::json::object({{"label", "not an array"}});
+    EXPECT_THROW(report_metrics(inputs, opt), InputError);
+    opt.benchmark = nlohmann::json::array({{{"wall_seconds", 1.0}}});
+    EXPECT_THROW(report_metrics(inputs, opt), InputError);
 }
 
 TEST(ValidationReport, FailingScriptIsAnExceptionWithItsStderrAndLeavesNoPage) {

@@ -230,6 +230,11 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         {"E_nu", "int |nu_A - nu_B| dz / int nu_B dz per phase, B = the reference (MD, or the frictionless input)"},
         {"E_T", "int nu_B |T_A - T_B| dz / int nu_B T_B dz per phase (bins with non-finite T drop out)"},
         {"max_dev", "largest |x_A - x_B| / sqrt(err_A^2 + err_B^2) over bins inside the layer (nu_B >= 0.01) with a positive combined error, x = nu, T"},
+        {"benchmark", "run cost against error: MD points E = sqrt(2/pi) sum err / sum value (the expected error against "
+                      "the infinite-cycle mean, from the run's own error bars) at its wall time, with the 1/sqrt(cycles) "
+                      "law through it; continuum points E against the finest grid of the same run (self-convergence)"},
+        {"plot_masks", "T, Theta and w are drawn only in MD bins with nu >= md_nu_min and continuum cells with nu >= "
+                       "continuum_nu_min"},
     };
 
     json ins = json::array();
@@ -303,7 +308,17 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
     doc["comparisons"] = comps;
     doc["warnings"] = warnings;
     doc["profile_phases"] = nums(opt.profile_phases.empty() ? default_phases(in) : opt.profile_phases);
-    if (!opt.benchmark.is_null()) doc["benchmark"] = opt.benchmark;
+    if (!(opt.mask_nu_md >= 0) || !(opt.mask_nu_continuum >= 0))
+        throw InputError(fmt::format("report: plot masks must be volume fractions >= 0 (md {:g}, continuum {:g})",
+                                     opt.mask_nu_md, opt.mask_nu_continuum));
+    doc["plot_masks"] = json{{"md_nu_min", opt.mask_nu_md}, {"continuum_nu_min", opt.mask_nu_continuum}};
+    if (!opt.benchmark.is_null()) {
+        if (!opt.benchmark.is_array()) throw InputError("report: the benchmark data must be an array of points");
+        for (const auto& b : opt.benchmark)
+            if (!b.is_object() || !b.contains("label") || !b["label"].is_string())
+                throw InputError("report: every benchmark point must be an object with a string label");
+        doc["benchmark"] = opt.benchmark;
+    }
     return doc;
 }
 

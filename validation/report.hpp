@@ -31,7 +31,13 @@ struct ReportOptions {
     std::string script;                   // empty: $GRANSHOCK_REPORT_SCRIPT, else the source tree's copy
     std::vector<double> profile_phases;   // phases of the nu(z), T(z) panels; empty: chosen around the impact
     shock::DiagnosticOptions diagnostics;
-    nlohmann::json benchmark;             // optional: array of {label, wall_seconds, E_nu, E_T} (run cost vs error)
+    // Optional: the run-time-against-error points, an array of {label, wall_seconds, E_nu, E_T} with, for
+    // curves, {series, engine, friction_group, kind: "run" | "law" | "reference", cycles | cells}
+    // (validation/bench_accuracy.hpp: main_job_benchmark). Entries must be objects with a string label.
+    nlohmann::json benchmark;
+    // Where T, Theta and w are drawn (volume fraction at least this); below, an MD bin holds too few grain
+    // samples, a continuum cell is near-vacuum. Stored in metrics.json as plot_masks and named in captions.
+    double mask_nu_md = 0.01, mask_nu_continuum = 1e-3;
 };
 
 struct ReportResult {

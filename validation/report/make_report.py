@@ -31,9 +31,27 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: E402
 
-# Volume fraction below which a bin holds too little material for its temperature to mean much; such
-# bins are left out of the temperature panels (and stated in the captions).
-NU_T_MASK = 0.01
+# Where a temperature (T, Theta) or a mean velocity w is drawn. MD: bins with nu < NU_MASK_MD hold too
+# few grain samples for the moments to mean much. Continuum: cells with nu < NU_MASK_CONTINUUM are the
+# near-vacuum above and below the layer (the solver's density floor is 1e-6), where T and w are numbers
+# of the scheme, not of any material. Both are stated in the captions.
+# The thresholds come from metrics.json ("plot_masks", set by ReportOptions); these are the defaults.
+NU_MASK_MD = 0.01
+NU_MASK_CONTINUUM = 1e-3
+MASK_NOTE = ""
+
+
+def set_masks(masks):
+    global NU_MASK_MD, NU_MASK_CONTINUUM, MASK_NOTE
+    NU_MASK_MD = float(masks.get("md_nu_min", NU_MASK_MD))
+    NU_MASK_CONTINUUM = float(masks.get("continuum_nu_min", NU_MASK_CONTINUUM))
+    MASK_NOTE = (f"T, Θ and w are drawn only where there is material: MD bins with ν ≥ {NU_MASK_MD:g} (fewer grain "
+                 f"samples make the moments meaningless), continuum cells with ν ≥ {NU_MASK_CONTINUUM:g} (below that "
+                 "is the near-vacuum above and below the layer).")
+
+
+def nu_mask(inp):
+    return NU_MASK_MD if inp["role"] == "md" else NU_MASK_CONTINUUM
 
 UNITS = {
     "impact_phase": "ft",
@@ -79,8 +97,8 @@ def arr(x):
 def load_profile(path):
     out = {}
     with h5py.File(path, "r") as f:
-        for name in ("phase", "z", "nu", "T", "w", "nu_err", "T_err", "phase_fine", "plate_pressure",
-                     "plate_pressure_err", "z_cm", "z_cm_err"):
+        for name in ("phase", "z", "nu", "T", "w", "nu_err", "T_err", "w_err", "Theta", "Theta_err", "phase_fine",
+                     "plate_pressure", "plate_pressure_err", "z_cm", "z_cm_err"):
             if name in f and f[name].size > 0:
                 out[name] = np.asarray(f[name][...], dtype=float)
     for need in ("phase", "z", "nu", "T"):
@@ -206,9 +224,74 @@ def plate_z(inp, phase):
     return inp["amplitude"] * (1.0 - np.cos(2.0 * np.pi * np.asarray(phase)))
 
 
+def draw_benchmark(page, bench, colours, by_label=None):
+    """Log-log wall time against E_nu (left) and E_T (right), one curve per series (engine and friction
+    group): measured runs as labelled markers, the MD's 1/sqrt(cycles) law as a dashed line through its
+    run, the continuum's grids joined by a line. Entries without a series (older callers) are single points."""
+    series = []
+    for b in bench:
+        key = b.get("series") or b.get("label", "")
+        if key not in series:
+            series.append(key)
+    fig, axes = plt.subplots(1, 2, figsize=(13.0, 4.8))
+    any_point = False
+    by_label = by_label or {}
+    spare = [c for c in colours if c not in by_label.values()] or colours
+    for si, key in enumerate(series):
+        col = by_label.get(key) or spare[si % len(spare)]
+        members = [b for b in bench if (b.get("series") or b.get("label", "")) == key]
+        engine = members[0].get("engine", "")
+        for ax, field in zip(axes, ("E_nu", "E_T")):
+            runs = [b for b in members if b.get("kind", "run") == "run" and b.get("wall_seconds") and b.get(field)]
+            law = [b for b in members if b.get("kind") == "law" and b.get("wall_seconds") and b.get(field)]
+            if law:
+                law.sort(key=lambda b: b["wall_seconds"])
+                ax.loglog([b["wall_seconds"] for b in law], [b[field] for b in law], "--", color=col, lw=1.1)
+            if runs:
+                runs.sort(key=lambda b: b["wall_seconds"])
+                mk = "o" if engine == "md" else "s"
+                ls = "-" if engine == "continuum" and len(runs) > 1 else ""
+                ax.loglog([b["wall_seconds"] for b in runs], [b[field] for b in runs], mk + ls, color=col, ms=6,
+                          lw=1.2, label=key)
+                for b in runs:
+                    ax.annotate(b.get("label", ""), (b["wall_seconds"], b[field]), fontsize=7, xytext=(4, 3),
+                                textcoords="offset points", color=col)
+                any_point = True
+    for ax, field in zip(axes, ("E_nu", "E_T")):
+        ax.set_xlabel("wall time of the run (s)")
+        ax.set_ylabel(f"{field} (cycle mean, relative)")
+        ax.set_title("Density error E_ν" if field == "E_nu" else "Temperature error E_T", fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+    if any_point:
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.tight_layout(rect=(0, 0.05 + 0.035 * ((len(labels) + 1) // 2), 1, 1))
+        fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False)
+    else:
+        fig.tight_layout()
+    page.figure(fig, "benchmark", "Run cost against error, log-log, one colour per engine and friction group. MD "
+                "(circles): its statistical error from its own error bars, E = √(2/π) Σ err / Σ value, the expected "
+                "error against the infinite-cycle mean, at the run's wall time; dashed: the 1/√cycles law through "
+                "it (wall time ∝ transient + averaged cycles). Error bars from blocks of cycles miss fluctuations slower "
+                "than a block: `granshock bench md-error` measures the exponent and compares the error bars with "
+                "independent runs (on the frictional scene, with blocks of 1-4 cycles, they fall short 1.4-2.7×). "
+                "Continuum (squares): coarser grids against the finest (the report's own run), a self-convergence "
+                "error, so a lower bound of the discretisation error of the coarser grids; the finest grid has no "
+                "point of its own. Wall times measured with both cores busy.")
+    keys = ["series", "label", "kind", "cycles", "cells", "wall_seconds", "E_nu", "E_T"]
+    rows = []
+    for b in bench:
+        if b.get("kind") == "law":
+            continue
+        rows.append([fmt_num(b.get(k)) if not isinstance(b.get(k), str) else b.get(k) for k in keys])
+    page.table(keys, rows)
+    if any(b.get("kind") == "law" for b in bench):
+        page.p("The law's points are in metrics.json (benchmark entries of kind \"law\").", "note")
+
+
 def main(outdir):
     with open(os.path.join(outdir, "metrics.json"), encoding="utf-8") as f:
         M = json.load(f)
+    set_masks(M.get("plot_masks") or {})
     inputs = M["inputs"]
     groups = M["groups"]
     comps = M["comparisons"]
@@ -254,8 +337,8 @@ def main(outdir):
         y = pr[field][k].copy()
         e = pr.get(field + "_err")
         e = e[k].copy() if e is not None else None
-        if field == "T":
-            keep = np.nan_to_num(pr["nu"][k]) >= NU_T_MASK
+        if field != "nu":
+            keep = np.nan_to_num(pr["nu"][k]) >= nu_mask(inp)
             y[~keep] = np.nan
             if e is not None:
                 e[~keep] = np.nan
@@ -271,22 +354,35 @@ def main(outdir):
         if hit.size:
             ax.axvline(arr(fr["height"])[hit[0]], color=c, ls="--", lw=0.9)
 
-    for field, ylabel, fname in (("nu", "volume fraction ν", "profiles_nu"), ("T", "temperature T (gσ)", "profiles_T")):
+    FIELDS = (("nu", "volume fraction ν", "profiles_nu", "Volume fraction", "Density profiles"),
+              ("T", "temperature T (gσ)", "profiles_T", "Granular temperature", "Temperature profiles"),
+              ("Theta", "rotational temp. Θ (gσ)", "profiles_Theta", "Rotational temperature",
+               "Rotational temperature profiles"),
+              ("w", "mean velocity w (√(gσ))", "profiles_w", "Mean vertical velocity", "Velocity profiles"))
+    for field, ylabel, fname, what, heading in FIELDS:
         if not phases:
             break
-        nr, nc = len(phases), len(groups)
+        # Only the groups with an input holding the field (Θ exists only where grains rotate).
+        fgroups = [g for g in groups if any(field in profs[j] for j in members(g))]
+        if not fgroups:
+            continue
+        nr, nc = len(phases), len(fgroups)
         fig, axes = plt.subplots(nr, nc, figsize=(6.0 * nc, 2.3 * nr + 0.6), squeeze=False, sharex=True)
         for r, ph in enumerate(phases):
-            for cidx, g in enumerate(groups):
+            for cidx, g in enumerate(fgroups):
                 ax = axes[r][cidx]
                 shown = []
                 for j in members(g):
+                    if field not in profs[j]:
+                        continue
                     k = nearest_index(profs[j]["phase"], ph)
                     shown.append(profs[j]["phase"][k])
                     draw(ax, j, k, field)
                 ax.set_xlim(0, ztop)
-                if field == "T":
+                if field in ("T", "Theta"):
                     log_axis_if_wide(ax)
+                if field == "w":
+                    ax.axhline(0.0, color="0.6", lw=0.8)
                 label = ", ".join(sorted({f"{x:.3f}" for x in shown}))
                 ax.set_title(f"{g}: ft = {label}", fontsize=10)
                 if cidx == 0:
@@ -296,15 +392,19 @@ def main(outdir):
                 if r == 0:
                     ax.legend(fontsize=8, loc="upper right")
                 ax.grid(alpha=0.3)
-        fig.suptitle(f"{'Volume fraction' if field == 'nu' else 'Granular temperature'} against height at "
-                     "selected phases", fontsize=12)
+        fig.suptitle(f"{what} against height at selected phases", fontsize=12)
         fig.tight_layout()
         cap = ("Rows: phases around the impact of the reference input; columns: friction groups. MD: points "
                "with one-standard-error bars; continuum: lines. Dashed vertical lines: the shock front found "
                "at that phase.")
-        if field == "T":
-            cap += f" Bins with ν < {NU_T_MASK} are not shown (too little material for a temperature)."
-        page.h(2, "Density profiles" if field == "nu" else "Temperature profiles", fname)
+        if field == "Theta":
+            cap += (" Θ = (I/3)⟨|ω|²⟩ per unit mass, only for the inputs that carry rotation (MD with friction, the "
+                    "continuum's two-temperature model); the frictionless group has none.")
+        if field == "w":
+            cap += " w is the lab-frame mean vertical velocity of the grains (positive upward)."
+        if field != "nu":
+            cap += " " + MASK_NOTE
+        page.h(2, heading, fname)
         page.figure(fig, fname, cap)
 
     # ---- space-time maps
@@ -318,7 +418,7 @@ def main(outdir):
         dz = z[1] - z[0] if len(z) > 1 else 1.0
         ze = np.concatenate([z - 0.5 * dz, [z[-1] + 0.5 * dz]])
         nu = np.ma.masked_invalid(pr["nu"])
-        T = np.where(np.nan_to_num(pr["nu"]) >= NU_T_MASK, pr["T"], np.nan)
+        T = np.where(np.nan_to_num(pr["nu"]) >= nu_mask(inp), pr["T"], np.nan)
         T = np.ma.masked_where(~np.isfinite(T) | (T <= 0), T)
         fr = inp["diagnostics"]["front"]
         imp = inp["diagnostics"]["impact"]["phase"]["value"]
@@ -347,7 +447,7 @@ def main(outdir):
     fig.tight_layout()
     page.figure(fig, "spacetime", "Phase-resolved profiles over one cycle (colour: value in each phase and z bin). "
                 "White line: the plate surface z_p = A[1 − cos 2π ft]; red triangles: the shock front heights used for "
-                f"its speed; dotted line: the impact phase. T is shown only where ν ≥ {NU_T_MASK}.")
+                "its speed; dotted line: the impact phase. " + MASK_NOTE)
 
     # ---- plate pressure and centre of mass
     page.h(2, "Plate pressure and centre of mass", "pressure")
@@ -525,25 +625,9 @@ def main(outdir):
     bench = M.get("benchmark")
     if isinstance(bench, list) and bench:
         page.h(2, "Run time against error", "benchmark")
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        for key, mk in (("E_nu", "o"), ("E_T", "s")):
-            xs = [b.get("wall_seconds") for b in bench]
-            ys = [b.get(key) for b in bench]
-            pts = [(x, y, b.get("label", "")) for x, y, b in zip(xs, ys, bench) if x and y]
-            if pts:
-                ax.loglog([p[0] for p in pts], [p[1] for p in pts], mk, label=key)
-                for x, y, lab in pts:
-                    ax.annotate(lab, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
-        ax.set_xlabel("wall time (s)")
-        ax.set_ylabel("cycle-mean error against the reference")
-        ax.set_title("Run cost against error", fontsize=10)
-        ax.grid(alpha=0.3, which="both")
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-        fig.tight_layout()
-        page.figure(fig, "benchmark", "Each point one run: its wall time and its cycle-mean E_ν or E_T.")
-        keys = sorted({k for b in bench for k in b})
-        page.table(keys, [[fmt_num(b.get(k)) if not isinstance(b.get(k), str) else b.get(k) for k in keys] for b in bench])
+        # A series named like an input (the main job's) takes that input's colour, as in every other figure.
+        by_label = {inp["label"]: inp["_colour"] for inp in inputs}
+        draw_benchmark(page, bench, colours, by_label)
 
     # ---- run statistics
     page.h(2, "Run statistics", "stats")

@@ -1,0 +1,77 @@
+// `granshock bench md-error` and `granshock bench accuracy` end to end: a short MD error-against-cycles run
+// of a small layer prints its fits; the accuracy benchmark on the frictionless scene (--quick) prints the
+// equal-accuracy table and writes it as JSON, which parses and holds one row per target; bad options
+// are exit code 2 with an error line, before any run.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "cli_run_command.hpp"
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Result = granshock::testing::CommandResult;
+Result run(const std::string& args) { return granshock::testing::run_granshock(args); }
+
+const char* small_layer = "--set grains.count=400 --set box.lx=6.3738 --set box.ly=6.3738 --set sampling.phases=10";
+
+TEST(CliBench, MdErrorPrintsTheFitsOfASmallLayer) {
+    const Result r = run(std::string("bench md-error --case shock-frictionless --cycles 3,6,12 --transient 2 ") + small_layer);
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("fit rse_nu"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("fit E_ref_inf"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("reference"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("N = 400"), std::string::npos) << r.out; // the overrides reached the runs
+}
+
+TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
+    Result r = run("bench md-error --cycles 4,2,8");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("must increase"), std::string::npos) << r.out;
+    r = run("bench md-error --cycles 2,4");
+    EXPECT_EQ(r.code, 2) << r.out;
+    r = run("bench continuum --json x.json");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("--json"), std::string::npos) << r.out;
+    r = run(std::string("bench accuracy ") + small_layer);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("--set applies to md-error only"), std::string::npos) << r.out;
+    r = run("bench md-error --case no-such-scene --quick");
+    EXPECT_EQ(r.code, 2) << r.out;
+}
+
+TEST(CliBench, QuickAccuracyWritesTheEqualAccuracyTableAsJson) {
+    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_bench";
+    fs::create_directories(dir);
+    const fs::path json = dir / "accuracy.json";
+    fs::remove(json);
+    const Result r = run("bench accuracy --quick --case shock-frictionless --json " + json.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("Cost to reach equal accuracy"), std::string::npos) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["format"], "granshock-bench-accuracy");
+    ASSERT_EQ(j["md"].size(), 1u);
+    EXPECT_EQ(j["md"][0]["runs"].size(), 3u); // --quick: 2, 4, 8 cycles
+    EXPECT_LT(j["md"][0]["fit_E_nu_stat"]["exponent"].get<double>(), 0.0); // errors fall with cycles
+    ASSERT_EQ(j["equal_accuracy"].size(), 3u); // 5%, 2%, 1%
+    for (const auto& row : j["equal_accuracy"]) {
+        EXPECT_GT(row["md_cycles"].get<double>(), 0.0);
+        EXPECT_GT(row["md_cpu_seconds"].get<double>(), 0.0);
+    }
+    // Smaller targets cost more MD cycles.
+    EXPECT_LT(j["equal_accuracy"][0]["md_cycles"].get<double>(), j["equal_accuracy"][2]["md_cycles"].get<double>());
+    EXPECT_GE(j["continuum"].size(), 3u); // the reference and the quick grids
+    // The file is not replaced without --force.
+    const Result again = run("bench accuracy --quick --case shock-frictionless --json " + json.string());
+    EXPECT_EQ(again.code, 2) << again.out;
+}
+
+} // namespace

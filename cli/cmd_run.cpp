@@ -35,13 +35,15 @@ struct RunArgs {
 // The statistics each engine gets in the main job. The continuum is deterministic and settles onto a
 // limit cycle, so it averages few cycles after its transient; the MD needs many cycles for error bars,
 // and its default (the scene's own sampling) is sized so the whole job fits in ten minutes here.
+// 16 transient cycles: the frictional layer's continuum still changes by E_nu 4 % between cycles 4 and 8,
+// 1.7 % between 8 and 12 and 0.24 % between 12 and 16 (800 cells, measured for issue 4).
 std::vector<std::string> md_sets(bool quick) {
     if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=6", "md.blocks=3"};
     return {};
 }
 std::vector<std::string> continuum_sets(const Scene& s, bool quick) {
     if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=1", "continuum.cells=150"};
-    return {fmt::format("sampling.transient_cycles={}", std::min(s.sampling.transient_cycles, 10)), "sampling.cycles=2"};
+    return {fmt::format("sampling.transient_cycles={}", std::min(s.sampling.transient_cycles, 16)), "sampling.cycles=2"};
 }
 
 // The coarser grids of the continuum's error-against-grid points: a quarter and a half of the run's

@@ -142,7 +142,7 @@ struct AccuracyOptions {
     MdErrorOptions md;
     ContinuumBenchOptions continuum; // its scenes are set to md.scenes
     std::vector<double> targets = {0.05, 0.02, 0.01};
-    int continuum_cycles = 12;       // the main job's continuum: 10 transient + 2 sampled cycles
+    int continuum_cycles = 18;       // the main job's continuum: 16 transient + 2 sampled cycles
 };
 
 struct AccuracyResult {

@@ -455,12 +455,28 @@ void Engine<F>::predict(int i) {
     queue_.update(i, now + best);
 }
 
+// The collision parameters of a contact of i with j (j = -1: the plate or a sidewall): `base`, or under
+// the TC rule - either partner collided less than tc ago - an elastic, smooth collision (no dissipation
+// at all), counted.
 template <bool F>
-bool Engine<F>::tc_fires(int i, int j) const {
-    if (!(cfg_.tc > 0)) return false;
+CollisionParams Engine<F>::contact_params(const CollisionParams& base, int i, int j) {
+    if (!(cfg_.tc > 0)) return base;
     const double ti = t_last_[static_cast<std::size_t>(i)];
     const double tj = j >= 0 ? t_last_[static_cast<std::size_t>(j)] : -inf;
-    return now_ - ti < cfg_.tc || now_ - tj < cfg_.tc;
+    if (!(now_ - ti < cfg_.tc || now_ - tj < cfg_.tc)) return base;
+    ++ctr_.tc_firings;
+    return CollisionParams{1.0, 0.0, -1.0};
+}
+
+// Walton's rule for sphere i against a wall of normal nhat moving at vwall (the plate, a sidewall);
+// the frictionless path touches no spin.
+template <bool F>
+CollisionOutcome Engine<F>::collide_with_wall(int i, const Vec3& nhat, const Vec3& vwall, const CollisionParams& prm) {
+    Vec3& v = part_[static_cast<std::size_t>(i)].v;
+    if constexpr (F) {
+        if (!prm.frictionless()) return collide_wall_rough(v, spin_[static_cast<std::size_t>(i)], nhat, vwall, prm);
+    }
+    return collide_wall_smooth(v, nhat, vwall, prm);
 }
 
 template <bool F>
@@ -488,12 +504,7 @@ void Engine<F>::do_pair(int i, int j) {
         predict(i);
         return;
     }
-    CollisionParams prm = cfg_.grain_grain;
-    if (tc_fires(i, j)) {
-        // The TC rule: an elastic, smooth collision (no dissipation at all).
-        prm = CollisionParams{1.0, 0.0, -1.0};
-        ++ctr_.tc_firings;
-    }
+    const CollisionParams prm = contact_params(cfg_.grain_grain, i, j);
     CollisionOutcome o;
     if constexpr (F) {
         if (prm.frictionless()) o = collide_smooth(a.v, b.v, nhat, prm);
@@ -540,20 +551,9 @@ void Engine<F>::do_plate(int i) {
         predict(i);
         return;
     }
-    CollisionParams prm = cfg_.grain_wall;
-    if (tc_fires(i, -1)) {
-        prm = CollisionParams{1.0, 0.0, -1.0};
-        ++ctr_.tc_firings;
-    }
-    const Vec3 up{0, 0, 1}, vwall{0, 0, vp};
+    const CollisionParams prm = contact_params(cfg_.grain_wall, i, -1);
     const double vz0 = a.v.z;
-    CollisionOutcome o;
-    if constexpr (F) {
-        if (prm.frictionless()) o = collide_wall_smooth(a.v, up, vwall, prm);
-        else o = collide_wall_rough(a.v, spin_[static_cast<std::size_t>(i)], up, vwall, prm);
-    } else {
-        o = collide_wall_smooth(a.v, up, vwall, prm);
-    }
+    const CollisionOutcome o = collide_with_wall(i, Vec3{0, 0, 1}, Vec3{0, 0, vp}, prm);
     // The plate's work is its normal impulse times its velocity (it has no tangential motion, so
     // the friction impulse does no work in the lab frame); dE is the loss in the plate's frame.
     const double J = a.v.z - vz0;
@@ -600,19 +600,7 @@ void Engine<F>::do_wall(int i, EventType type) {
         predict(i);
         return;
     }
-    CollisionParams prm = cfg_.grain_wall;
-    if (tc_fires(i, -1)) {
-        prm = CollisionParams{1.0, 0.0, -1.0};
-        ++ctr_.tc_firings;
-    }
-    const Vec3 still{};
-    CollisionOutcome o;
-    if constexpr (F) {
-        if (prm.frictionless()) o = collide_wall_smooth(a.v, nhat, still, prm);
-        else o = collide_wall_rough(a.v, spin_[static_cast<std::size_t>(i)], nhat, still, prm);
-    } else {
-        o = collide_wall_smooth(a.v, nhat, still, prm);
-    }
+    const CollisionOutcome o = collide_with_wall(i, nhat, Vec3{}, contact_params(cfg_.grain_wall, i, -1));
     ctr_.dissipated_gw.add(o.dE);
     ++ctr_.wall_collisions;
     if (o.sticking) ++ctr_.sticking_gw;

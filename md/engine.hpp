@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "md/collision.hpp"
 #include "md/engine_config.hpp"
 #include "md/event_queue.hpp"
 #include "md/vec3.hpp"
@@ -181,7 +182,8 @@ private:
     void cell_remove(int i);
     double plate_z(double t) const;
     double plate_v(double t) const;
-    bool tc_fires(int i, int j) const;
+    CollisionParams contact_params(const CollisionParams& base, int i, int j);
+    CollisionOutcome collide_with_wall(int i, const Vec3& nhat, const Vec3& vwall, const CollisionParams& prm);
 
     EngineConfig cfg_;
     int n_ = 0;

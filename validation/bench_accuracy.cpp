@@ -16,6 +16,7 @@
 #include "shock/errors.hpp"
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
+#include "validation/run_timer.hpp"
 #include "validation/metrics.hpp"
 
 namespace granshock::validation {
@@ -156,11 +157,10 @@ std::vector<MdErrorScene> bench_md_error(const MdErrorOptions& o) {
             ov.push_back({"md.seed", std::to_string(row.seed)});
             const Scene s = load_scene(name, ov);
             if (o.log) o.log(fmt::format("bench md-error: {} {} + {} cycles, seed {}", res.scene, row.transient, row.cycles, row.seed));
-            const auto w0 = std::chrono::steady_clock::now();
-            const std::clock_t c0 = std::clock();
+            const RunTimer timer;
             Profile p = md::simulate(s, RunControl{});
-            row.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-            row.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+            row.cpu_seconds = timer.cpu();
+            row.wall_seconds = timer.wall();
             row.stat = statistical_error(p, o.nu_layer);
             profiles.push_back(std::move(p));
             res.rows.push_back(row);

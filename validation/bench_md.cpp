@@ -9,6 +9,7 @@
 #include "md/engine.hpp"
 #include "md/initial_state.hpp"
 #include "shock/scene.hpp"
+#include "validation/run_timer.hpp"
 
 namespace granshock::validation {
 
@@ -17,12 +18,7 @@ namespace {
 using md::Engine;
 using md::EngineConfig;
 
-struct Timer {
-    std::chrono::steady_clock::time_point w0 = std::chrono::steady_clock::now();
-    std::clock_t c0 = std::clock();
-    double wall() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count(); }
-    double cpu() const { return static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC; }
-};
+using Timer = RunTimer;
 
 template <bool F>
 void finish(MdBenchResult& r, const Engine<F>& e, const md::Counters& k0, const Timer& t) {

@@ -9,6 +9,7 @@
 
 #include "md/simulation.hpp"
 #include "shock/scene.hpp"
+#include "validation/run_timer.hpp"
 
 namespace granshock::validation {
 
@@ -71,8 +72,6 @@ bool any_nonfinite(const V& v) {
     return std::any_of(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
 }
 
-// Process CPU time; the runs are single-threaded, and the machine is shared, so CPU is the robust cost.
-double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 double stat(const Profile& p, const std::string& key) {
     const auto it = p.stats.find(key);
@@ -92,7 +91,7 @@ MdStressResult run_case(const MdStressOptions& o, const Case& c, double tc) {
                     {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)},
                     {"md.tc", num(tc)}, {"md.max_overlap", num(md_stress_max_overlap)}};
     ov = cat(ov, c.ov);
-    const double c0 = cpu_now();
+    const RunTimer timer; // CPU time: the runs are single-threaded and the machine is shared
     try {
         const Scene s = load_scene(o.scene, ov);
         const Profile p = md::simulate(s, RunControl{});
@@ -116,7 +115,7 @@ MdStressResult run_case(const MdStressOptions& o, const Case& c, double tc) {
         r.completed = false;
         r.error = e.what();
     }
-    r.cpu_seconds = cpu_now() - c0;
+    r.cpu_seconds = timer.cpu();
     return r;
 }
 

@@ -1,4 +1,6 @@
 // granshock md: simulate a scene with the event-driven MD engine and write its profile file.
+#include <cstdlib>
+
 #include "cli/commands.hpp"
 #include "cli/engine_run.hpp"
 #include "md/simulation.hpp"
@@ -12,14 +14,32 @@ Runner add_md_command(CLI::App& app) {
     auto o = std::make_shared<CommonOutput>();
     auto every = std::make_shared<int>(0);
     auto resume = std::make_shared<std::string>();
+    auto replicas = std::make_shared<int>(1);
     add_scene_options(cmd, *a, true);
     cmd->add_option("-o,--output", o->output, "Profile file to write (HDF5)")->required();
     cmd->add_flag("--force", o->force, "Overwrite an existing output file");
     cmd->add_flag("-q,--quiet", o->quiet, "No progress bar");
     cmd->add_option("--checkpoint-every", *every, "Write a restart file OUT.ckpt every N cycles")->check(CLI::NonNegativeNumber);
     cmd->add_option("--resume", *resume, "Continue from a restart file")->check(CLI::ExistingFile);
-    return [a, o, every, resume]() -> int {
-        return run_engine("md", *a, *o, md::simulate, [&](RunControl& rc) {
+    cmd->add_option("--replicas", *replicas,
+                    "Run K independent replicas one after another and merge them, as mpiexec -n K does in parallel "
+                    "(K >= 4 gives error bars that include the spread between runs)")
+        ->check(CLI::Range(1, 100000));
+    return [a, o, every, resume, replicas]() -> int {
+        const int K = *replicas;
+        if (K > 1) {
+            if (*every > 0 || !resume->empty())
+                throw InputError("--replicas runs replicas one after another and does not checkpoint; use mpiexec -n K "
+                                 "for replicas with --checkpoint-every or --resume");
+            for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+                if (const char* n = std::getenv(var); n && std::atoi(n) > 1)
+                    throw InputError("--replicas under mpiexec: every rank already runs a replica; use one or the other");
+        }
+        const Engine engine = K > 1 ? Engine([K](const Scene& s, const RunControl& rc) {
+            return md::simulate_replicas(s, rc, 0, K);
+        })
+                                    : Engine(md::simulate);
+        return run_engine("md", *a, *o, engine, [&](RunControl& rc) {
             rc.checkpoint_every = *every;
             rc.checkpoint_path = o->output + ".ckpt";
             rc.resume_path = *resume;

@@ -33,13 +33,18 @@ struct RunArgs {
 };
 
 // The statistics each engine gets in the main job. The continuum is deterministic and settles onto a
-// limit cycle, so it averages few cycles after its transient; the MD needs many cycles for error bars,
-// and its default (the scene's own sampling) is sized so the whole job fits in ten minutes here.
+// limit cycle, so it averages few cycles after its transient; the MD needs many cycles for error bars
+// (the scene's own count, shared between replicas).
 // 16 transient cycles: the frictional layer's continuum still changes by E_nu 4 % between cycles 4 and 8,
 // 1.7 % between 8 and 12 and 0.24 % between 12 and 16 (800 cells, measured for issue 4).
-std::vector<std::string> md_sets(bool quick) {
+// The MD runs as md_replicas independent replicas, each averaging a share of the scene's cycles: a single
+// run cannot see a state it keeps for longer than itself, and the frictional scene's bed settles, by
+// seed, into orderings it keeps for hundreds of cycles (measured: seeds 11 and 12 at 225 grain-grain
+// collisions per grain per cycle, seed 2004 at 270); the spread between replicas is in the error bars.
+constexpr int md_replicas = 4;
+std::vector<std::string> md_sets(const Scene& s, bool quick) {
     if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=6", "md.blocks=3"};
-    return {};
+    return {fmt::format("sampling.cycles={}", std::max(1, (s.sampling.cycles + md_replicas - 1) / md_replicas))};
 }
 std::vector<std::string> continuum_sets(const Scene& s, bool quick) {
     if (quick) return {"sampling.transient_cycles=3", "sampling.cycles=1", "continuum.cells=150"};
@@ -115,7 +120,8 @@ Runner add_run_command(CLI::App& app) {
             const Scene& s = scenes[i];
             const std::string group = s.frictionless() ? "frictionless" : "frictional";
             const std::string base = s.name;
-            add_job(names[i], "md", base + "-md.h5", md_sets(a->quick), fmt::format("MD, {}", s.name), group);
+            add_job(names[i], "md", base + "-md.h5", md_sets(s, a->quick), fmt::format("MD, {}", s.name), group);
+            if (!a->quick) jobs.back().args.insert(jobs.back().args.end(), {"--replicas", std::to_string(md_replicas)});
             bench_md.push_back({inputs.back().path, inputs.back().label, group});
             std::vector<std::string> models = s.frictionless() ? std::vector<std::string>{"none"}
                                                                : std::vector<std::string>{"effective-restitution", "two-temperature"};

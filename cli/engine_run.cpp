@@ -46,6 +46,7 @@ int run_engine(const std::string& label, const SceneArgs& args, const CommonOutp
     if (mpi_rank() != 0) return 0; // replicas were merged onto rank 0, which writes
     write_profile(p, out.output, out.force);
     print_stats(p);
+    if (auto it = p.stats_text.find("md_error_note"); it != p.stats_text.end()) fmt::print("note: {}\n", it->second);
     fmt::print("wrote {}\n", out.output);
     return 0;
 }

@@ -1,8 +1,10 @@
 #include "md/sampler.hpp"
 
-#include <functional>
 #include <string>
 
+#include <fmt/format.h>
+
+#include "md/blocking.hpp"
 #include "md/bytes.hpp"
 #include <stdexcept>
 
@@ -12,33 +14,12 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-// Jackknife over blocks of an estimator computed from summed moments. `est(b)` returns the estimate
-// with block b left out (b = -1: all blocks) and whether it exists.
-struct Estimate {
-    double value = 0, err = 0;
+// One field's values, their level-0 errors and the pool that scales them.
+struct FieldErrors {
+    explicit FieldErrors(const Blocking& b) : pool(b), err(static_cast<std::size_t>(b.levels())) {}
+    ErrorPool pool;
+    std::vector<double> err; // scratch: the errors of one value at every level
 };
-Estimate jackknife(int B, const std::function<bool(int, double&)>& est) {
-    Estimate r;
-    double all = 0;
-    if (!est(-1, all)) return r; // no data at all: 0 +- 0
-    r.value = all;
-    std::vector<double> loo;
-    loo.reserve(static_cast<std::size_t>(B));
-    for (int b = 0; b < B; ++b) {
-        double x = 0;
-        if (est(b, x)) loo.push_back(x);
-    }
-    const std::size_t m = loo.size();
-    if (m >= 2) {
-        double mean = 0;
-        for (double x : loo) mean += x;
-        mean /= static_cast<double>(m);
-        double s = 0;
-        for (double x : loo) s += (x - mean) * (x - mean);
-        r.err = std::sqrt(s * static_cast<double>(m - 1) / static_cast<double>(m));
-    }
-    return r;
-}
 
 } // namespace
 
@@ -53,9 +34,7 @@ Sampler::Sampler(const SamplerGrid& g) : g_(g) {
 
 void Sampler::fill(Profile& out) const {
     const int P = g_.phases, Z = g_.bins, B = g_.blocks, F = g_.fine_phases;
-    int C = 0;
-    for (int c : cycles_) C += c;
-    auto cycles_without = [&](int b) { return b < 0 ? C : C - cycles_[static_cast<std::size_t>(b)]; };
+    const Blocking bl(B, replica_blocks_);
 
     out.phase.resize(static_cast<std::size_t>(P));
     for (int k = 0; k < P; ++k) out.phase[static_cast<std::size_t>(k)] = static_cast<double>(k) / P;
@@ -65,50 +44,41 @@ void Sampler::fill(Profile& out) const {
     if (g_.spin) out.Theta = out.Theta_err = Field2(P, Z);
     else out.Theta = out.Theta_err = Field2();
 
+    FieldErrors e_nu(bl), e_w(bl), e_T(bl), e_th(bl), e_p(bl), e_z(bl);
+    // Evaluate one estimator on per-block sums: value into v, level-0 error into e, pooled.
+    auto run = [&](FieldErrors& fe, const auto* blocks, auto&& est, double& v, double& e) {
+        v = bl.estimate(blocks, cycles_.data(), est, fe.err.data());
+        e = fe.err[0];
+        fe.pool.add(fe.err.data());
+    };
+
     const double vol = g_.area * g_.bin_width;
+    std::vector<BinSums> cell(static_cast<std::size_t>(B));
     for (int k = 0; k < P; ++k)
         for (int z = 0; z < Z; ++z) {
-            // The sums over all blocks but `skip`.
-            auto sums = [&](int skip) {
-                BinSums s;
-                for (int b = 0; b < B; ++b) {
-                    if (b == skip) continue;
-                    const BinSums& x = bin_[idx_bin(b, k, z)];
-                    s.n += x.n; s.vx += x.vx; s.vy += x.vy; s.vz += x.vz; s.v2 += x.v2; s.w2 += x.w2;
-                }
-                return s;
-            };
-            const Estimate nu = jackknife(B, [&](int b, double& x) {
-                const int c = cycles_without(b);
+            for (int b = 0; b < B; ++b) cell[static_cast<std::size_t>(b)] = bin_[idx_bin(b, k, z)];
+            run(e_nu, cell.data(), [&](const BinSums& s, int c, double& x) {
                 if (c <= 0) return false;
-                x = sums(b).n * (pi / 6.0) / (vol * c);
+                x = s.n * (pi / 6.0) / (vol * c);
                 return true;
-            });
-            const Estimate w = jackknife(B, [&](int b, double& x) {
-                const BinSums s = sums(b);
+            }, out.nu(k, z), out.nu_err(k, z));
+            run(e_w, cell.data(), [](const BinSums& s, int, double& x) {
                 if (!(s.n > 0)) return false;
                 x = s.vz / s.n;
                 return true;
-            });
-            const Estimate T = jackknife(B, [&](int b, double& x) {
-                const BinSums s = sums(b);
+            }, out.w(k, z), out.w_err(k, z));
+            run(e_T, cell.data(), [](const BinSums& s, int, double& x) {
                 if (!(s.n > 0)) return false;
                 const double ux = s.vx / s.n, uy = s.vy / s.n, uz = s.vz / s.n;
                 x = std::max(0.0, (s.v2 / s.n - (ux * ux + uy * uy + uz * uz)) / 3.0);
                 return true;
-            });
-            out.nu(k, z) = nu.value; out.nu_err(k, z) = nu.err;
-            out.w(k, z) = w.value; out.w_err(k, z) = w.err;
-            out.T(k, z) = T.value; out.T_err(k, z) = T.err;
-            if (g_.spin) {
-                const Estimate th = jackknife(B, [&](int b, double& x) {
-                    const BinSums s = sums(b);
+            }, out.T(k, z), out.T_err(k, z));
+            if (g_.spin)
+                run(e_th, cell.data(), [](const BinSums& s, int, double& x) {
                     if (!(s.n > 0)) return false;
                     x = 0.1 / 3.0 * s.w2 / s.n;
                     return true;
-                });
-                out.Theta(k, z) = th.value; out.Theta_err(k, z) = th.err;
-            }
+                }, out.Theta(k, z), out.Theta_err(k, z));
         }
 
     // Plate pressure: impulse per fine bin / (bin duration * area * cycles).
@@ -116,50 +86,83 @@ void Sampler::fill(Profile& out) const {
     out.plate_pressure.assign(static_cast<std::size_t>(F), 0.0);
     out.plate_pressure_err.assign(static_cast<std::size_t>(F), 0.0);
     const double dt = g_.period / F;
+    std::vector<double> imp(static_cast<std::size_t>(B));
     for (int f = 0; f < F; ++f) {
         out.phase_fine[static_cast<std::size_t>(f)] = (f + 0.5) / F;
-        const Estimate p = jackknife(B, [&](int skip, double& x) {
-            const int c = cycles_without(skip);
+        for (int b = 0; b < B; ++b) imp[static_cast<std::size_t>(b)] = impulse_[static_cast<std::size_t>(b)][static_cast<std::size_t>(f)];
+        run(e_p, imp.data(), [&](double s, int c, double& x) {
             if (c <= 0) return false;
-            double s = 0;
-            for (int b = 0; b < B; ++b)
-                if (b != skip) s += impulse_[static_cast<std::size_t>(b)][static_cast<std::size_t>(f)];
             x = s / (dt * g_.area * c);
             return true;
-        });
-        out.plate_pressure[static_cast<std::size_t>(f)] = p.value;
-        out.plate_pressure_err[static_cast<std::size_t>(f)] = p.err;
+        }, out.plate_pressure[static_cast<std::size_t>(f)], out.plate_pressure_err[static_cast<std::size_t>(f)]);
     }
 
     out.z_cm.assign(static_cast<std::size_t>(P), 0.0);
     out.z_cm_err.assign(static_cast<std::size_t>(P), 0.0);
     out.kinetic_energy.assign(static_cast<std::size_t>(P), 0.0);
     out.rotational_energy.assign(static_cast<std::size_t>(P), 0.0);
+    int C = 0;
+    for (int c : cycles_) C += c;
+    std::vector<PhaseSums> ph(static_cast<std::size_t>(B));
     for (int k = 0; k < P; ++k) {
-        auto sums = [&](int skip) {
-            PhaseSums s;
-            for (int b = 0; b < B; ++b) {
-                if (b == skip) continue;
-                const PhaseSums& x = phase_[idx_phase(b, k)];
-                s.n += x.n; s.z += x.z; s.ke += x.ke; s.rot += x.rot;
-            }
-            return s;
-        };
-        const Estimate zc = jackknife(B, [&](int b, double& x) {
-            const PhaseSums s = sums(b);
-            if (!(s.n > 0)) return false;
-            x = s.z / s.n;
+        PhaseSums s;
+        for (int b = 0; b < B; ++b) {
+            ph[static_cast<std::size_t>(b)] = phase_[idx_phase(b, k)];
+            s += ph[static_cast<std::size_t>(b)];
+        }
+        run(e_z, ph.data(), [](const PhaseSums& q, int, double& x) {
+            if (!(q.n > 0)) return false;
+            x = q.z / q.n;
             return true;
-        });
-        out.z_cm[static_cast<std::size_t>(k)] = zc.value;
-        out.z_cm_err[static_cast<std::size_t>(k)] = zc.err;
-        const PhaseSums s = sums(-1);
+        }, out.z_cm[static_cast<std::size_t>(k)], out.z_cm_err[static_cast<std::size_t>(k)]);
         if (C > 0) {
             out.kinetic_energy[static_cast<std::size_t>(k)] = s.ke / (g_.area * C);
             out.rotational_energy[static_cast<std::size_t>(k)] = s.rot / (g_.area * C);
         }
     }
     if (!g_.spin) out.rotational_energy.clear();
+
+    // Scale every field's errors by its pooled blocking ratio and say what was found.
+    auto scale = [](std::vector<double>& err, double f) {
+        for (double& e : err) e *= f;
+    };
+    const double f_nu = e_nu.pool.scale(), f_w = e_w.pool.scale(), f_T = e_T.pool.scale();
+    scale(out.nu_err.v, f_nu);
+    scale(out.w_err.v, f_w);
+    scale(out.T_err.v, f_T);
+    scale(out.plate_pressure_err, e_p.pool.scale());
+    scale(out.z_cm_err, e_z.pool.scale());
+    out.stats["md_error_scale_nu"] = f_nu;
+    out.stats["md_error_scale_w"] = f_w;
+    out.stats["md_error_scale_T"] = f_T;
+    out.stats["md_error_scale_plate_pressure"] = e_p.pool.scale();
+    out.stats["md_error_scale_z_cm"] = e_z.pool.scale();
+    if (g_.spin) {
+        scale(out.Theta_err.v, e_th.pool.scale());
+        out.stats["md_error_scale_Theta"] = e_th.pool.scale();
+    }
+    out.stats["md_error_plateau"] = e_nu.pool.plateau() ? 1.0 : 0.0;
+    const int K = bl.replica_level() >= 0 ? bl.groups(bl.replica_level()) : 1;
+    if (K > 1) out.stats["md_error_between_replicas_nu"] = e_nu.pool.between_replicas();
+    std::string note;
+    if (bl.replica_level() < 0 ? bl.levels() < 3 : bl.replica_level() < 3)
+        note = fmt::format("{} blocks per run are too few for the blocking analysis (it needs 32)", B / K);
+    else if (!e_nu.pool.plateau())
+        note = fmt::format("the nu error bars still grow at the longest blocks of a run ({})", e_nu.pool.describe(bl));
+    if (K > 1 && e_nu.pool.between_replicas() > 1.25 * e_nu.pool.within_runs())
+        note += fmt::format("{}the {} replicas differ by {:.2f} times the errors from within a run, more than the {:.2f} "
+                            "that merged blocks show: the runs settle into states they keep longer than a run",
+                            note.empty() ? "" : "; ", K, e_nu.pool.between_replicas(), e_nu.pool.within_runs());
+    if (!note.empty()) {
+        note += K >= Blocking::min_replicas
+                    ? fmt::format("; the errors use the replicas' spread (scale {:.2f})", f_nu)
+                    : fmt::format("; scaled by {:.2f}, the errors may still be too small: average more cycles, or run "
+                                  "at least {} replicas (--replicas or mpiexec -n K)", f_nu, Blocking::min_replicas);
+        out.stats_text["md_error_note"] = note;
+    }
+    out.stats_text["md_error_blocking_nu"] = e_nu.pool.describe(bl);
+    out.stats_text["md_error_blocking_T"] = e_T.pool.describe(bl);
+    out.stats_text["md_error_blocking_z_cm"] = e_z.pool.describe(bl);
 }
 
 double Sampler::rot_to_trans_ke() const {
@@ -238,6 +241,8 @@ Sampler Sampler::concat(const std::vector<Sampler>& parts) {
     out.impulse_.clear();
     out.cycles_.clear();
     for (const Sampler& s : parts) {
+        if (s.replica_blocks_.empty()) out.replica_blocks_.push_back(s.g_.blocks);
+        else out.replica_blocks_.insert(out.replica_blocks_.end(), s.replica_blocks_.begin(), s.replica_blocks_.end());
         out.bin_.insert(out.bin_.end(), s.bin_.begin(), s.bin_.end());
         out.phase_.insert(out.phase_.end(), s.phase_.begin(), s.phase_.end());
         out.impulse_.insert(out.impulse_.end(), s.impulse_.begin(), s.impulse_.end());

@@ -11,7 +11,10 @@
 // over the B' leave-one-out estimates that exist (a ratio needs a nonzero count). For quantities
 // linear in the sums (nu, plate pressure, energies) this equals the usual spread of block means; for
 // ratio estimators (w, T, Theta, z_cm) it is the delta method's first order without its bias.
-// Bins where no grain was ever seen report 0 with error 0.
+// Bins where no grain was ever seen report 0 with error 0. Blocks of cycles are not independent when
+// the layer fluctuates slowly, so the jackknife is repeated on merged blocks and each field's errors
+// are scaled by its pooled blocking ratio (md/blocking.hpp); fill() writes the scales, whether the
+// errors reached their plateau and the ratio at each level to the profile's stats.
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -76,7 +79,8 @@ public:
     void load(ByteReader& r);
     // Independent replicas as further blocks: a sampler whose blocks are those of `parts`, in order
     // (part 0's blocks first). All parts must share one grid apart from the block count. Exact: the
-    // sums are copied, so the merge is a pure function of the parts and their order.
+    // sums are copied, so the merge is a pure function of the parts and their order. The merged
+    // sampler remembers which blocks came from which replica, for the replica level of its errors.
     static Sampler concat(const std::vector<Sampler>& parts);
     const SamplerGrid& grid() const { return g_; }
 
@@ -88,9 +92,25 @@ public:
 private:
     struct BinSums {
         double n = 0, vx = 0, vy = 0, vz = 0, v2 = 0, w2 = 0;
+        BinSums& operator+=(const BinSums& o) {
+            n += o.n; vx += o.vx; vy += o.vy; vz += o.vz; v2 += o.v2; w2 += o.w2;
+            return *this;
+        }
+        BinSums& operator-=(const BinSums& o) {
+            n -= o.n; vx -= o.vx; vy -= o.vy; vz -= o.vz; v2 -= o.v2; w2 -= o.w2;
+            return *this;
+        }
     };
     struct PhaseSums {
         double n = 0, z = 0, ke = 0, rot = 0, outside = 0;
+        PhaseSums& operator+=(const PhaseSums& o) {
+            n += o.n; z += o.z; ke += o.ke; rot += o.rot; outside += o.outside;
+            return *this;
+        }
+        PhaseSums& operator-=(const PhaseSums& o) {
+            n -= o.n; z -= o.z; ke -= o.ke; rot -= o.rot; outside -= o.outside;
+            return *this;
+        }
     };
     std::size_t idx_phase(int b, int k) const { return static_cast<std::size_t>(b) * g_.phases + k; }
     std::size_t idx_bin(int b, int k, int z) const {
@@ -101,6 +121,7 @@ private:
     std::vector<PhaseSums> phase_;
     std::vector<std::vector<double>> impulse_;
     std::vector<int> cycles_;
+    std::vector<int> replica_blocks_; // blocks of each merged replica (empty: one run)
 };
 
 } // namespace granshock::md

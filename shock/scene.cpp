@@ -386,7 +386,11 @@ Scene parse_scene(const std::string& text, const std::string& origin,
 
     MdSettings& md = s.md;
     md.seed = static_cast<std::uint64_t>(get_int(kv, "md.seed", 1));
-    md.blocks = static_cast<int>(get_int(kv, "md.blocks", std::min(10, sm.cycles)));
+    // 64 blocks by default, so that the blocking analysis (md/blocking.hpp) can merge them three times
+    // and still keep 8; fewer when the block sums would pass 512 MB (6 doubles per phase, bin and block).
+    const double block_bytes = 48.0 * sm.phases * std::max(1.0, std::ceil(sm.z_max / sm.bin_width));
+    const int blocks_by_memory = static_cast<int>(std::clamp(512e6 / block_bytes, 10.0, 64.0));
+    md.blocks = static_cast<int>(get_int(kv, "md.blocks", std::min(blocks_by_memory, sm.cycles)));
     if (md.blocks > sm.cycles)
         errors.push_back(fmt::format("{}: md.blocks = {}: must be at most sampling.cycles = {} (each block holds whole cycles)",
                                      origin, md.blocks, sm.cycles));

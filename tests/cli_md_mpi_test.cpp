@@ -112,3 +112,29 @@ TEST(CliMdMpi, TwoRankCheckpointResumesToTheSameMerge) {
                         (dir / "single.h5").string(), err), 2);
     EXPECT_NE(err.find("holds 2 replica"), std::string::npos) << err;
 }
+
+// `--replicas K` runs the same replicas one after another in one process: the file is the merge that
+// mpiexec -n K writes. It refuses checkpoints (use mpiexec for those) and running under mpiexec.
+TEST(CliMdMpi, ReplicasOptionWritesTheSameMergeInOneProcess) {
+    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_mpi";
+    fs::create_directories(dir);
+    const std::string out = (dir / "replicas.h5").string();
+    fs::remove(out);
+    std::string log;
+    ASSERT_EQ(shell(std::string(GRANSHOCK_BINARY) + " md shock-frictionless" + sets() + " -q --replicas 2 -o " + out, log), 0)
+        << log;
+    expect_merge_of_two(read_profile(out));
+    EXPECT_NE(log.find("replicas 2: "), std::string::npos) << log; // the replica level of the blocking analysis
+
+    const std::string no = (dir / "refused.h5").string();
+    fs::remove(no);
+    std::string err;
+    EXPECT_EQ(shell(std::string(GRANSHOCK_BINARY) + " md shock-frictionless" + sets() + " -q --replicas 2 --checkpoint-every 1 -o " +
+                        no, err), 2);
+    EXPECT_NE(err.find("does not checkpoint"), std::string::npos) << err;
+    err.clear();
+    EXPECT_EQ(shell("env OMPI_COMM_WORLD_SIZE=2 " + std::string(GRANSHOCK_BINARY) + " md shock-frictionless" + sets() +
+                        " -q --replicas 2 -o " + no, err), 2);
+    EXPECT_NE(err.find("under mpiexec"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(no));
+}

@@ -148,14 +148,13 @@ std::vector<MdErrorScene> bench_md_error(const MdErrorOptions& o) {
             MdErrorRow row;
             row.cycles = o.cycles[i];
             row.transient = res.transient;
-            row.blocks = std::min(10, row.cycles);
             row.seed = base.md.seed + i; // independent runs: the reference must not share the others' noise
             auto ov = o.overrides;
             ov.push_back({"sampling.cycles", std::to_string(row.cycles)});
             ov.push_back({"sampling.transient_cycles", std::to_string(row.transient)});
-            ov.push_back({"md.blocks", std::to_string(row.blocks)});
             ov.push_back({"md.seed", std::to_string(row.seed)});
-            const Scene s = load_scene(name, ov);
+            const Scene s = load_scene(name, ov); // the scene's default md.blocks (min(64, cycles))
+            row.blocks = s.md.blocks;
             if (o.log) o.log(fmt::format("bench md-error: {} {} + {} cycles, seed {}", res.scene, row.transient, row.cycles, row.seed));
             const RunTimer timer;
             Profile p = md::simulate(s, RunControl{});

@@ -327,6 +327,22 @@ def main(outdir):
                  i["grains"], f"{i['phases']} × {i['bins']} (Δz = {fmt_num(i['bin_width'])} σ)", i["path"]]
                 for i in inputs], cls="")
 
+    # ---- how the MD error bars were obtained (md/blocking.hpp): a reader must know what one sigma means
+    mds = [i for i in inputs if i["role"] == "md"]
+    if mds:
+        page.h(2, "MD error bars", "md-errors")
+        page.p("Each MD value's error is the jackknife over blocks of cycles, scaled by the blocking analysis: the "
+               "ratio of the errors from ever longer merged blocks to those of single blocks (pooled over the field), "
+               "and with replicas the ratio from their spread, which alone sees a state a run keeps for longer than "
+               "itself (used from 4 replicas on).", "note")
+        rows = []
+        for i in mds:
+            st, tx = i.get("stats", {}), i.get("stats_text", {})
+            rows.append([i["label"], fmt_num(st.get("replicas", 1)), fmt_num(st.get("blocks", float("nan"))),
+                         tx.get("md_error_blocking_nu", ""), fmt_num(st.get("md_error_scale_nu", float("nan"))),
+                         fmt_num(st.get("md_error_scale_T", float("nan"))), tx.get("md_error_note", "")])
+        page.table(["MD run", "replicas", "blocks", "ν: ratio per level", "ν scale", "T scale", "note"], rows, cls="")
+
     # ---- profiles at selected phases
     def members(g):
         return [j for j, inp in enumerate(inputs) if inp["friction_group"] == g]

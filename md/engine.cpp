@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #include <numeric>
 #include <string>
 
@@ -69,6 +67,9 @@ inline double exit_time(double x, double v, double wall) {
 template <bool F>
 Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
     cfg_.validate();
+    // The pair screen reads the records as r.x, r.y, r.z, t, v.x, v.y, v.z, 8 doubles apart.
+    static_assert(sizeof(Particle) == 8 * sizeof(double) && offsetof(Particle, r) == 0 &&
+                  offsetof(Particle, t) == 3 * sizeof(double) && offsetof(Particle, v) == 4 * sizeof(double));
     n_ = cfg_.grains;
     g_ = cfg_.periodic_z ? 0.0 : cfg_.gravity;
     per_x_ = !cfg_.wall_x;
@@ -101,6 +102,7 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
     if constexpr (F) spin_.assign(static_cast<std::size_t>(n_), Vec3{});
     if (cfg_.tc > 0) t_last_.assign(static_cast<std::size_t>(n_), -inf);
     queue_.init(n_);
+    grow_scratch(0); // the screen's scratch always has room for the padding
 }
 
 template <bool F>
@@ -131,6 +133,15 @@ void Engine<F>::cell_insert(int i, int c) {
     prev_[static_cast<std::size_t>(i)] = -1;
     if (h >= 0) prev_[static_cast<std::size_t>(h)] = i;
     head_[static_cast<std::size_t>(c)] = i;
+}
+
+template <bool F>
+void Engine<F>::grow_scratch(std::size_t used) {
+    const std::size_t n = std::max(2 * cand_j_.size(), used + 64) + pad;
+    cand_j_.resize(n);
+    cand_s_.resize(n);
+    surv_j_.resize(n);
+    surv_s_.resize(n);
 }
 
 template <bool F>
@@ -256,178 +267,138 @@ void Engine<F>::predict(int i) {
     const double now = now_;
     const double g = g_;
     const double best0 = best;
-    constexpr int max_surv = 64;
-    int surv_j[max_surv];
-    std::uint8_t surv_s[max_surv];
-    // r_i minus the periodic shift of each neighbour cell's image. A plain aggregate: Vec3's member
-    // initializers would zero all 27 entries on every call, and only the first nw are ever read.
-    struct Shifted {
-        double x, y, z;
-    };
-    Shifted shift[27];
-    int ns = 0;
-    auto flush = [&]() {
-        for (int k = 0; k < ns; ++k) {
-            const int j = surv_j[k];
-            const Particle& q = part_[static_cast<std::size_t>(j)];
-            const double dt = now - q.t;
-            const Shifted& ri = shift[surv_s[k]];
-            const Vec3 dr{ri.x - (q.r.x + q.v.x * dt), ri.y - (q.r.y + q.v.y * dt),
-                          ri.z - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
-            const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};
-            // Skip the exact root when even its lower bound (|dr|^2 - 1) / (2 |b|) cannot beat the best
-            // time found so far (the screen could only test the best time known before the pairs).
-            // The margins make the skip safe against rounding: pair_time's c (unit_gap) is within a
-            // few 1e-15 of the naive r2m1, and its root c / (sqrt(D) - b) >= c / (-2 b) to a few ulp,
-            // so a skipped pair's computed time is above `best` and could not have been taken.
-            const double b = dot(dr, dv);
-            const double r2m1 = norm2(dr) - 1.0;
-            if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
-            const double t = pair_time(dr, dv);
-            if (t < best) {
-                best = t;
-                type = EventType::pair;
-                partner = j;
-                pcount = q.count;
-            }
-        }
-        ns = 0;
-    };
+    // r_i minus the periodic shift of each occupied neighbour cell's image, x, y, z per image (only
+    // image 0 when no neighbour is a periodic image; entries past those in use are never read).
+    double shift[3 * 27];
     // Gather the neighbours of the 27 cells level by level through their lists: the 27 list
     // walks are independent, so their memory loads overlap instead of waiting one on another
     // (pointer chasing through a large system's lists is latency-bound otherwise).
     int walk[27];
-    std::uint8_t walk_s[27];
+    int walk_s[27];
     int nw = 0;
+    bool one_image = false;
     if (ix >= 1 && ix <= nx_ - 2 && iy >= 1 && iy <= ny_ - 2 && iz >= 1 && iz <= nz_ - 2) {
         // An interior cell (the common case): all 27 neighbours exist, none is a periodic image, and
         // their indices are fixed offsets from c. Same order as the general loop below (dz, dy, dx),
-        // so the candidates - and the tie-break among exactly equal times - are unchanged.
+        // so the candidates - and the tie-break among exactly equal times - are unchanged. Every
+        // candidate uses the one image 0.
         const int* hd = head_.data() + c;
+        shift[0] = p.r.x;
+        shift[1] = p.r.y;
+        shift[2] = p.r.z;
+        one_image = true;
         for (int k = 0; k < 27; ++k) {
             const int h = hd[nb_off_[k]];
-            shift[nw] = Shifted{p.r.x, p.r.y, p.r.z};
             walk[nw] = h;
-            walk_s[nw] = static_cast<std::uint8_t>(nw);
+            walk_s[nw] = 0;
             nw += h >= 0;
         }
     } else {
-        for (int dz = -1; dz <= 1; ++dz) {
-            int jz = iz + dz;
-            double sz;
-            if (!wrap_cell(jz, nz_, per_z_, cfg_.lz, sz)) continue;
-            for (int dy = -1; dy <= 1; ++dy) {
-                int jy = iy + dy;
-                double sy;
-                if (!wrap_cell(jy, ny_, per_y_, cfg_.ly, sy)) continue;
-                const int row = (jz * ny_ + jy) * nx_;
-                for (int dx = -1; dx <= 1; ++dx) {
-                    int jx = ix + dx;
-                    double sx;
-                    if (!wrap_cell(jx, nx_, per_x_, cfg_.lx, sx)) continue;
-                    const int h = head_[static_cast<std::size_t>(row + jx)];
-                    shift[nw] = Shifted{p.r.x - sx, p.r.y - sy, p.r.z - sz}; // r_i minus the image shift
+        // A cell on the grid's edge: per axis, the neighbour layers that exist and their periodic
+        // shifts, then the same (dz, dy, dx) order as above. When no layer is a periodic image (a
+        // grain near the plate, say), every candidate uses the one image 0 as in the interior.
+        int lx[3], ly[3], lz[3];
+        double sx[3], sy[3], sz[3];
+        int mx = 0, my = 0, mz = 0;
+        bool shifted = false;
+        for (int d = -1; d <= 1; ++d) {
+            int j = ix + d;
+            if (wrap_cell(j, nx_, per_x_, cfg_.lx, sx[mx])) { lx[mx] = j; shifted |= sx[mx] != 0; ++mx; }
+            j = iy + d;
+            if (wrap_cell(j, ny_, per_y_, cfg_.ly, sy[my])) { ly[my] = j; shifted |= sy[my] != 0; ++my; }
+            j = iz + d;
+            if (wrap_cell(j, nz_, per_z_, cfg_.lz, sz[mz])) { lz[mz] = j; shifted |= sz[mz] != 0; ++mz; }
+        }
+        one_image = !shifted;
+        shift[0] = p.r.x;
+        shift[1] = p.r.y;
+        shift[2] = p.r.z;
+        int image = 0;
+        for (int a = 0; a < mz; ++a)
+            for (int b = 0; b < my; ++b) {
+                const int row = (lz[a] * ny_ + ly[b]) * nx_;
+                for (int k = 0; k < mx; ++k) {
+                    const int h = head_[static_cast<std::size_t>(row + lx[k])];
+                    if (shifted) {
+                        shift[3 * image + 0] = p.r.x - sx[k]; // r_i minus the image shift
+                        shift[3 * image + 1] = p.r.y - sy[b];
+                        shift[3 * image + 2] = p.r.z - sz[a];
+                    }
                     walk[nw] = h;
-                    walk_s[nw] = static_cast<std::uint8_t>(nw);
+                    walk_s[nw] = image;
                     nw += h >= 0;
+                    image += shifted & (h >= 0);
                 }
             }
-        }
     }
     std::size_t nc = 0;
-    while (nw > 0) {
-        if (cand_.size() < nc + 27) cand_.resize(2 * cand_.size() + 64);
-        Cand* out = cand_.data() + nc;
-        const int* nxt = next_.data();
-        int m = 0;
-        for (int k = 0; k < nw; ++k) {
-            const int j = walk[k];
-            out[k] = Cand{j, walk_s[k]};
-            __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen below
-            const int nx = nxt[j];
-            walk[m] = nx;
-            walk_s[m] = walk_s[k];
-            m += nx >= 0;
-        }
-        nc += static_cast<std::size_t>(nw);
-        nw = m;
-    }
-    // Screening without branches (their outcome is a coin toss, and mispredictions cost more than
-    // the arithmetic): keep j if approaching, not missing, and able to beat the best time known
-    // before the loop; the entry time is at least (|dr|^2 - 1) / (2 |b|) by the quadratic's
-    // convexity. The dr of j's image is r_i - s - r_j. Survivors get the exact root.
     {
-        // Locals, so that the compiler need not reload them after every store.
-        const double pvx = p.v.x, pvy = p.v.y, pvz = p.v.z;
-        const Particle* P = part_.data();
-        const Cand* cd = cand_.data();
-        std::size_t k = 0;
-#if defined(__SSE2__)
-        // Two candidates at a time in the two lanes of an SSE2 register. Every lane performs the
-        // scalar loop's operations in the scalar loop's order (IEEE packed arithmetic rounds each
-        // lane exactly as the scalar instruction does), so the kept set is bitwise the same.
-        {
-            const __m128d vnow = _mm_set1_pd(now), vg = _mm_set1_pd(g), vhg = _mm_set1_pd(0.5 * g);
-            const __m128d vpx = _mm_set1_pd(pvx), vpy = _mm_set1_pd(pvy), vpz = _mm_set1_pd(pvz);
-            const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
-            const __m128d slack = _mm_set1_pd(1.0 + 1e-10), m2 = _mm_set1_pd(-2.0), vb0 = _mm_set1_pd(best0);
-            for (; k + 2 <= nc; k += 2) {
-                const int j0 = cd[k].j, j1 = cd[k + 1].j;
-                const std::uint8_t s0 = cd[k].s, s1 = cd[k + 1].s;
-                const Particle& q0 = P[j0];
-                const Particle& q1 = P[j1];
-                const __m128d rx = _mm_set_pd(q1.r.x, q0.r.x), ry = _mm_set_pd(q1.r.y, q0.r.y),
-                              rz = _mm_set_pd(q1.r.z, q0.r.z), qt = _mm_set_pd(q1.t, q0.t);
-                const __m128d vx = _mm_set_pd(q1.v.x, q0.v.x), vy = _mm_set_pd(q1.v.y, q0.v.y),
-                              vz = _mm_set_pd(q1.v.z, q0.v.z);
-                const __m128d ix_ = _mm_set_pd(shift[s1].x, shift[s0].x), iy_ = _mm_set_pd(shift[s1].y, shift[s0].y),
-                              iz_ = _mm_set_pd(shift[s1].z, shift[s0].z);
-                const __m128d dt = _mm_sub_pd(vnow, qt);
-                const __m128d dx_ = _mm_sub_pd(ix_, _mm_add_pd(rx, _mm_mul_pd(vx, dt)));
-                const __m128d dy_ = _mm_sub_pd(iy_, _mm_add_pd(ry, _mm_mul_pd(vy, dt)));
-                const __m128d dz_ = _mm_sub_pd(iz_, _mm_add_pd(rz, _mm_mul_pd(_mm_sub_pd(vz, _mm_mul_pd(vhg, dt)), dt)));
-                const __m128d ux = _mm_sub_pd(vpx, vx), uy = _mm_sub_pd(vpy, vy),
-                              uz = _mm_sub_pd(vpz, _mm_sub_pd(vz, _mm_mul_pd(vg, dt)));
-                const __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx_, ux), _mm_mul_pd(dy_, uy)), _mm_mul_pd(dz_, uz));
-                const __m128d v2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ux, ux), _mm_mul_pd(uy, uy)), _mm_mul_pd(uz, uz));
-                const __m128d r2m1 =
-                    _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx_, dx_), _mm_mul_pd(dy_, dy_)), _mm_mul_pd(dz_, dz_)), one);
-                const __m128d keepv = _mm_and_pd(
-                    _mm_and_pd(_mm_cmplt_pd(b, zero), _mm_cmpge_pd(_mm_mul_pd(_mm_mul_pd(b, b), slack), _mm_mul_pd(v2, r2m1))),
-                    _mm_cmplt_pd(r2m1, _mm_mul_pd(_mm_mul_pd(m2, b), vb0)));
-                const int mask = _mm_movemask_pd(keepv);
-                surv_j[ns] = j0;
-                surv_s[ns] = s0;
-                ns += (mask & 1) & (j0 != i);
-                if (ns == max_surv) flush();
-                surv_j[ns] = j1;
-                surv_s[ns] = s1;
-                ns += (mask >> 1) & (j1 != i);
-                if (ns == max_surv) flush();
+        const int* nxt = next_.data();
+        while (nw > 0) {
+            if (cand_j_.size() < nc + 27 + pad) grow_scratch(nc);
+            int* oj = cand_j_.data() + nc;
+            int* os = cand_s_.data() + nc;
+            int m = 0;
+            for (int k = 0; k < nw; ++k) {
+                const int j = walk[k];
+                oj[k] = j;
+                os[k] = walk_s[k];
+                __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen below
+                const int nx = nxt[j];
+                walk[m] = nx;
+                walk_s[m] = walk_s[k];
+                m += nx >= 0;
             }
-        }
-#endif
-        for (; k < nc; ++k) {
-            const int j = cd[k].j;
-            const std::uint8_t sidx = cd[k].s;
-            const Shifted ri = shift[sidx];
-            const Particle& q = P[j];
-            const double dt = now - q.t;
-            const double dx_ = ri.x - (q.r.x + q.v.x * dt), dy_ = ri.y - (q.r.y + q.v.y * dt),
-                         dz_ = ri.z - (q.r.z + (q.v.z - 0.5 * g * dt) * dt);
-            const double ux = pvx - q.v.x, uy = pvy - q.v.y, uz = pvz - (q.v.z - g * dt);
-            const double b = dx_ * ux + dy_ * uy + dz_ * uz;
-            const double v2 = ux * ux + uy * uy + uz * uz;
-            const double r2m1 = dx_ * dx_ + dy_ * dy_ + dz_ * dz_ - 1.0;
-            // (The discriminant test keeps grazing pairs within round-off: the exact root decides.)
-            const bool keep = (b < 0) & (b * b * (1.0 + 1e-10) >= v2 * r2m1) & (r2m1 < -2.0 * b * best0) & (j != i);
-            surv_j[ns] = j;
-            surv_s[ns] = sidx;
-            ns += keep;
-            if (ns == max_surv) flush();
+            nc += static_cast<std::size_t>(nw);
+            nw = m;
         }
     }
-    flush();
+    // The screen (md/pair_screen.hpp) keeps the candidates that could beat the best time known before
+    // the pairs; the arrays are padded with i itself, which it never keeps.
+    for (std::size_t k = nc; k < nc + pad; ++k) {
+        cand_j_[k] = i;
+        cand_s_[k] = 0;
+    }
+    ScreenInput sin;
+    sin.rec = &part_[0].r.x;
+    sin.cand = cand_j_.data();
+    sin.image = cand_s_.data();
+    sin.n = nc;
+    sin.ref = shift;
+    sin.one_image = one_image;
+    sin.vx = p.v.x;
+    sin.vy = p.v.y;
+    sin.vz = p.v.z;
+    sin.now = now;
+    sin.g = g;
+    sin.best0 = best0;
+    sin.self = i;
+    const std::size_t ns = nc > 0 ? screen_(sin, surv_j_.data(), surv_s_.data()) : 0;
+    // Survivors in candidate order, the exact root for those whose lower bound can still win.
+    for (std::size_t k = 0; k < ns; ++k) {
+        const int j = surv_j_[k];
+        const Particle& q = part_[static_cast<std::size_t>(j)];
+        const double dt = now - q.t;
+        const double* ri = shift + 3 * surv_s_[k];
+        const Vec3 dr{ri[0] - (q.r.x + q.v.x * dt), ri[1] - (q.r.y + q.v.y * dt),
+                      ri[2] - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
+        const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};
+        // Skip the exact root when even its lower bound (|dr|^2 - 1) / (2 |b|) cannot beat the best
+        // time found so far (the screen could only test the best time known before the pairs).
+        // The margins make the skip safe against rounding: pair_time's c (unit_gap) is within a
+        // few 1e-15 of the naive r2m1, and its root c / (sqrt(D) - b) >= c / (-2 b) to a few ulp,
+        // so a skipped pair's computed time is above `best` and could not have been taken.
+        const double b = dot(dr, dv);
+        const double r2m1 = norm2(dr) - 1.0;
+        if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
+        const double t = pair_time(dr, dv);
+        if (t < best) {
+            best = t;
+            type = EventType::pair;
+            partner = j;
+            pcount = q.count;
+        }
+    }
 
     // The plate, bounded by the best time so far and by the fall to z = 1/2 (where every grain has
     // met the plate, z_p >= 0): the root finder never scans an unbounded interval.
@@ -437,7 +408,8 @@ void Engine<F>::predict(int i) {
             const double tf = fall_time(p.r.z, p.v.z, g_, 0.5, false);
             tmax = std::isfinite(tf) ? tf * (1 + 1e-12) + 1e-12 : inf;
         }
-        if (tmax < inf) {
+        // (plate_time's own envelope test settles the grains above the plate's reach more cheaply.)
+        if (tmax < inf && (p.r.z > 2.0 * cfg_.amplitude + 0.5 || !plate_out_of_reach(p.r.z, p.v.z, tmax))) {
             const double t = plate_time(p.r.z, p.v.z, now, cfg_.amplitude, cfg_.omega, g_, tmax, e.after_plate);
             if (t < best) {
                 best = t;
@@ -453,6 +425,31 @@ void Engine<F>::predict(int i) {
     e.partner = partner;
     e.partner_count = pcount;
     queue_.update(i, now + best);
+}
+
+// True if a grain at height z0 with vertical speed vz0 now provably stays clear of the plate for the
+// next tmax, so that plate_time could only return +inf; false if unsure. By Taylor's theorem, with
+// |z_p''| <= A omega^2, the gap z(tau) - 1/2 - z_p(now + tau) is at least the concave parabola
+// h0 + h1 tau - (g + A omega^2) tau^2 / 2 (h0, h1 the gap and its rate now); a concave function
+// above a margin at both ends of [0, tmax] is above it in between. The margin (1e-9 of the terms'
+// scale) is far above the rounding of these terms and of plate_time's own evaluation of the gap (a
+// few 1e-16 of the same scale), so plate_time, which reports contacts only where its gap is zero
+// to round-off, would find none: skipping it changes no result. It saves the root finder's
+// trigonometry for the grains of the bed that are not about to meet the plate; the plate's phase
+// is evaluated once per instant (a pair collision predicts two grains at one time).
+template <bool F>
+bool Engine<F>::plate_out_of_reach(double z0, double vz0, double tmax) {
+    if (now_ != plate_trig_time_) {
+        plate_trig_time_ = now_;
+        plate_cos_ = std::cos(cfg_.omega * now_);
+        plate_sin_ = std::sin(cfg_.omega * now_);
+    }
+    const double A = cfg_.amplitude, w = cfg_.omega;
+    const double M = g_ + A * w * w;
+    const double h0 = z0 - 0.5 - A * (1.0 - plate_cos_);
+    const double h1 = vz0 - A * w * plate_sin_;
+    const double margin = 1e-9 * (1.0 + std::abs(z0) + 2.0 * A + (std::abs(vz0) + A * w) * tmax + M * tmax * tmax);
+    return h0 > margin && h0 + (h1 - 0.5 * M * tmax) * tmax > margin;
 }
 
 // The collision parameters of a contact of i with j (j = -1: the plate or a sidewall): `base`, or under

@@ -27,6 +27,7 @@
 #include "md/collision.hpp"
 #include "md/engine_config.hpp"
 #include "md/event_queue.hpp"
+#include "md/pair_screen.hpp"
 #include "md/vec3.hpp"
 
 namespace granshock::md {
@@ -180,8 +181,10 @@ private:
     int cell_of(const Vec3& r) const;
     void cell_insert(int i, int c);
     void cell_remove(int i);
+    void grow_scratch(std::size_t used); // room for `used` candidates and more, plus the padding
     double plate_z(double t) const;
     double plate_v(double t) const;
+    bool plate_out_of_reach(double z0, double vz0, double tmax);
     CollisionParams contact_params(const CollisionParams& base, int i, int j);
     CollisionOutcome collide_with_wall(int i, const Vec3& nhat, const Vec3& vwall, const CollisionParams& prm);
 
@@ -202,11 +205,13 @@ private:
     std::vector<double> t_last_;   // only with the TC rule: time of each particle's last collision
     std::vector<int> head_, next_, prev_;
     std::vector<double>* impulse_bins_ = nullptr;
-    struct Cand {
-        int j;          // a neighbour
-        std::uint8_t s; // which of the 27 cell images it was found in
-    };
-    std::vector<Cand> cand_; // scratch of predict(), kept to avoid reallocation
+    // cos and sin of the plate phase at plate_trig_time_ (a cache of plate_out_of_reach).
+    double plate_trig_time_ = std::numeric_limits<double>::quiet_NaN(), plate_cos_ = 1, plate_sin_ = 0;
+    // Scratch of predict(), kept to avoid reallocation: the candidates (index, cell image) and the
+    // screen's survivors; `pad` entries past the last candidate are readable by the SIMD screens.
+    static constexpr std::size_t pad = 16;
+    std::vector<int> cand_j_, cand_s_, surv_j_, surv_s_;
+    ScreenFn screen_ = pair_screen(); // the candidate screen for this CPU (md/pair_screen.hpp)
     Counters ctr_;
 };
 

@@ -31,14 +31,21 @@ Runner add_bench_command(CLI::App& app) {
     auto transient = std::make_shared<int>(-1);
     auto json_path = std::make_shared<std::string>();
     auto force = std::make_shared<bool>(false);
+    auto c_cells = std::make_shared<std::vector<int>>();
+    auto c_rtols = std::make_shared<std::vector<double>>();
+    auto c_backends = std::make_shared<std::vector<std::string>>();
+    auto c_limiters = std::make_shared<std::vector<std::string>>();
+    auto c_ref_cells = std::make_shared<int>(0);
+    auto c_ref_dir = std::make_shared<std::string>();
     cmd->add_option("what", *what, "md, continuum, md-error, accuracy, md-stress, continuum-stress or all (md, continuum and "
                                    "accuracy; not the sweeps)")
         ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "md-stress", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
     cmd->add_option("--case", *cases, "md: cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
-                                      "cube-4000, cube-171500); md-error and accuracy: scenes (default: both shock scenes)");
-    cmd->add_option("--set", *sets, "md-error: override a scene key in every scene (repeatable)")->type_name("KEY=VALUE");
+                                      "cube-4000, cube-171500); md-error, accuracy and continuum: scenes (default: both shock scenes)");
+    cmd->add_option("--set", *sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "
+                                    "reference (repeatable)")->type_name("KEY=VALUE");
     cmd->add_option("--cycles", *cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
                                          "reference (default 5 10 20 40 80; --quick 2 4 8)")
         ->delimiter(',');
@@ -46,14 +53,29 @@ Runner add_bench_command(CLI::App& app) {
     cmd->add_option("--json", *json_path, "accuracy, all: also write the accuracy results (MD runs, continuum rows, the "
                                           "equal-accuracy table) to this JSON file");
     cmd->add_flag("--force", *force, "Replace an existing --json file");
-    return [what, quick, cases, sets, cycles, transient, json_path, force]() -> int {
+    cmd->add_option("--cells", *c_cells, "continuum: the ladder's grids (default 100 200 400 800 1600 3200)")->delimiter(',');
+    cmd->add_option("--rtol", *c_rtols, "continuum: the implicit backends' tolerances (default 1e-3 1e-4 1e-5)")->delimiter(',');
+    cmd->add_option("--backend", *c_backends, "continuum: integrators of the ladder (default sundials petsc explicit)")
+        ->delimiter(',');
+    cmd->add_option("--limiter", *c_limiters, "continuum: slope limiters of the ladder (default minmod)")->delimiter(',');
+    cmd->add_option("--reference-cells", *c_ref_cells, "continuum: cells of the (uniform, sundials rtol 1e-7) reference "
+                                                       "(default 3200)");
+    cmd->add_option("--reference-dir", *c_ref_dir, "continuum: read the reference profiles from this directory if there, "
+                                                   "else compute and store them there");
+    return [what, quick, cases, sets, cycles, transient, json_path, force, c_cells, c_rtols, c_backends, c_limiters,
+            c_ref_cells, c_ref_dir]() -> int {
         auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
         const bool acc = *what == "accuracy" || *what == "all";
         if (!json_path->empty() && !acc) throw InputError("bench: --json is written by 'accuracy' and 'all' only");
         if (!json_path->empty()) check_output_path(*json_path, *force); // before hours of benchmarks, not after
-        if (!sets->empty() && *what != "md-error")
-            throw InputError("bench: --set applies to md-error only (the continuum ladder of 'accuracy' runs the scenes as "
-                             "they are, so MD and continuum would differ)");
+        if (!sets->empty() && *what != "md-error" && *what != "continuum")
+            throw InputError("bench: --set applies to md-error and continuum only (the continuum ladder of 'accuracy' runs "
+                             "the scenes as they are, so MD and continuum would differ)");
+        const bool c_opts = !c_cells->empty() || !c_rtols->empty() || !c_backends->empty() || !c_limiters->empty() ||
+                            *c_ref_cells > 0 || !c_ref_dir->empty();
+        if (c_opts && *what != "continuum")
+            throw InputError("bench: --cells, --rtol, --backend, --limiter, --reference-cells and --reference-dir apply to "
+                             "'continuum' only");
         validation::MdErrorOptions mo;
         if (*what != "md") {
             if (!cases->empty()) mo.scenes = *cases;
@@ -71,6 +93,17 @@ Runner add_bench_command(CLI::App& app) {
                 o.reference_cells = 400;
                 o.transient_cycles = 1;
                 o.cycles = 1;
+            }
+            if (*what == "continuum") {
+                if (!cases->empty()) o.scenes = *cases;
+                if (!c_cells->empty()) o.cells = *c_cells;
+                if (!c_rtols->empty()) o.rtols = *c_rtols;
+                if (!c_backends->empty()) o.integrators = *c_backends;
+                if (!c_limiters->empty()) o.limiters = *c_limiters;
+                if (*c_ref_cells > 0) o.reference_cells = *c_ref_cells;
+                o.reference_dir = *c_ref_dir;
+                // --set: the ladder runs only; the reference stays the fine uniform solution.
+                for (const auto& kv : *sets) o.overrides.push_back(parse_override(kv));
             }
             o.log = log;
             return o;

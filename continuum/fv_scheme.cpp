@@ -37,7 +37,45 @@ Semidiscretization::Semidiscretization(const Closure& closure, SchemeSetup s)
     if (!(n_floor_ > 0.0)) throw std::invalid_argument(fmt::format("continuum: density floor {} must be positive", n_floor_));
     if (!limiter_) throw std::invalid_argument("continuum: no slope limiter given");
     if (!gravity_) throw std::invalid_argument("continuum: no gravity function given");
-    dz_ = L_ / M_;
+    if (s.faces.empty()) {
+        // Uniform: every width is exactly L / M, so all width ratios below are exactly 1 and the
+        // arithmetic is that of a uniform scheme.
+        const double dz = L_ / M_;
+        zf_.resize(static_cast<std::size_t>(M_) + 1);
+        for (int i = 0; i <= M_; ++i) zf_[i] = i * dz;
+        zf_[M_] = L_;
+        h_.assign(M_, dz);
+        uniform_ = true;
+    } else {
+        if (static_cast<int>(s.faces.size()) != M_ + 1)
+            throw std::invalid_argument(fmt::format("continuum: {} face positions given for {} cells (need cells + 1)",
+                                                    s.faces.size(), M_));
+        if (s.faces.front() != 0.0 || !(std::abs(s.faces.back() - L_) <= 1e-12 * L_))
+            throw std::invalid_argument(fmt::format("continuum: the faces must run from 0 to the length {} (given {} .. {})",
+                                                    L_, s.faces.front(), s.faces.back()));
+        zf_ = s.faces;
+        zf_[M_] = L_;
+        h_.resize(M_);
+        for (int i = 0; i < M_; ++i) {
+            h_[i] = zf_[i + 1] - zf_[i];
+            if (!(h_[i] > 0.0) || !std::isfinite(h_[i]))
+                throw std::invalid_argument(fmt::format("continuum: cell {} has width {}; faces must increase strictly", i, h_[i]));
+        }
+        uniform_ = std::all_of(h_.begin(), h_.end(), [&](double h) { return h == h_[0]; });
+    }
+    h_min_ = *std::min_element(h_.begin(), h_.end());
+    h_max_ = *std::max_element(h_.begin(), h_.end());
+    inv_h_.resize(M_);
+    for (int i = 0; i < M_; ++i) inv_h_[i] = 1.0 / h_[i];
+    inv_dc_.resize(static_cast<std::size_t>(M_) + 1);
+    for (int f = 0; f <= M_; ++f) inv_dc_[f] = 1.0 / (0.5 * (width_any(f - 1) + width_any(f)));
+    sl_.resize(static_cast<std::size_t>(M_) + 4);
+    sr_.resize(static_cast<std::size_t>(M_) + 4);
+    for (int g = -2; g < M_ + 2; ++g) {
+        const double h = width_any(g);
+        sl_[g + 2] = 2.0 * h / (width_any(g - 1) + h);
+        sr_[g + 2] = 2.0 * h / (h + width_any(g + 1));
+    }
     // The faces need p and c^2 of the same state. For the Jenkins-Richman equation of state c^2 is
     // (dp/dn)_T + (dp/dT)_n 2p/(3 n^2) (physics.md section 3), computable from one eval(); use that
     // only if the closure's own sound_speed2 agrees with it, and ask the closure otherwise.
@@ -50,6 +88,12 @@ Semidiscretization::Semidiscretization(const Closure& closure, SchemeSetup s)
             const double ref = closure_.sound_speed2(n, T);
             if (!(std::abs(c2 - ref) <= 1e-12 * std::abs(ref))) sound_speed_identity_ = false;
         }
+}
+
+double Semidiscretization::width_any(int g) const {
+    // Ghost cells mirror the real cells across wall and lid (cell -1 - k mirrors k, M + k mirrors M - 1 - k).
+    while (g < 0 || g >= M_) g = g < 0 ? -1 - g : 2 * M_ - 1 - g;
+    return h_[static_cast<std::size_t>(g)];
 }
 
 void Semidiscretization::to_internal(const double* U, double* V, int ncells) const {
@@ -92,6 +136,29 @@ bool Semidiscretization::rhs_internal_ghosted(double t, const double* Vg, int i0
         o[2] += -w * o[1] + 0.5 * w * w * o[0];
     }
     return true;
+}
+
+bool Semidiscretization::rhs_internal_cache(double t, const double* V, double* dVdt) const {
+    cache_mode_ = 1;
+    const bool ok = rhs_internal(t, V, dVdt);
+    cache_mode_ = 0;
+    cache_valid_ = ok;
+    return ok;
+}
+
+bool Semidiscretization::rhs_internal_reuse(double t, const double* V, double* dVdt, const unsigned char* changed) const {
+    if (!cache_valid_) throw std::logic_error("rhs_internal_reuse: no cached state (call rhs_internal_cache first)");
+    cache_mode_ = 2;
+    changed_ = changed;
+    bool ok = false;
+    try {
+        ok = rhs_internal(t, V, dVdt);
+    } catch (...) {
+        cache_mode_ = 0;
+        throw;
+    }
+    cache_mode_ = 0;
+    return ok;
 }
 
 bool Semidiscretization::rhs_internal(double t, const double* V, double* dVdt) const {
@@ -202,7 +269,9 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
         if (d == 4) o[3] = s[3];
     }
     q_.resize(static_cast<std::size_t>(nloc) * kPrim);
-    slope_.assign(static_cast<std::size_t>(nloc) * kPrim, 0.0);
+    // Every slot's slopes are written below, except Theta's without rotation (kept 0) and the two
+    // outermost slots, which no face reads; zeroing the whole array each call cost ~4 % of a run.
+    if (slope_.size() < static_cast<std::size_t>(nloc) * kPrim) slope_.assign(static_cast<std::size_t>(nloc) * kPrim, 0.0);
     etab_.resize(nloc);
     kappa_.resize(nloc);
     phi_.resize(nloc);
@@ -210,9 +279,30 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
     coef_.resize(nloc);
     Primitive q;
     double dt_lim = std::numeric_limits<double>::infinity();
+    // Jacobian support: reuse (mode 2) the per-cell data of the cached state for the cells whose
+    // unknowns are unchanged (mirror ghosts follow their cell); only on the whole serial grid.
+    const bool whole = i0 == 0 && nloc == M_ + 4;
+    const int mode = whole ? cache_mode_ : 0;
+    if (mode == 1) {
+        cq_.resize(q_.size());
+        ccoef_.resize(nloc);
+        cetab_.resize(nloc);
+        ckappa_.resize(nloc);
+        cphi_.resize(nloc);
+        ccs_.resize(nloc);
+    }
     for (int j = 0; j < nloc; ++j) {
         const int g = i0 - 2 + j;
         const int cell = g < 0 ? -1 - g : (g >= M_ ? 2 * M_ - 1 - g : g);
+        if (mode == 2 && !changed_[cell]) {
+            std::copy_n(&cq_[static_cast<std::size_t>(j) * kPrim], kPrim, &q_[static_cast<std::size_t>(j) * kPrim]);
+            coef_[j] = ccoef_[j];
+            etab_[j] = cetab_[j];
+            kappa_[j] = ckappa_[j];
+            phi_[j] = cphi_[j];
+            csound_[j] = ccs_[j];
+            continue;
+        }
         if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q)) return false;
         const Coefficients c = closure_.eval(q.n, q.T);
         const double c2 = sound_speed_identity_ ? c.dp_dn + c.dp_dT * 2.0 * c.p / (3.0 * q.n * q.n)
@@ -226,24 +316,47 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
         csound_[j] = std::sqrt(c2);
         // The explicit step limit of this cell, a by-product for the explicit integrator.
         const double D = std::max(etab_[j] / q.n, c.kappa / (1.5 * q.n));
-        dt_lim = std::min({dt_lim, dz_ / (std::abs(q.w) + csound_[j]), dz_ * dz_ / (2.0 * D)});
+        const double h = h_[static_cast<std::size_t>(cell)];
+        dt_lim = std::min({dt_lim, h / (std::abs(q.w) + csound_[j]), h * h / (2.0 * D)});
         double rate = c.gamma;
         if (d == 4) {
             const Exchange ex = closure_.exchange(q.n, q.T, q.Theta);
             rate = std::abs(ex.dET) + std::abs(ex.dETheta);
         }
         if (rate > 0.0) dt_lim = std::min(dt_lim, 1.5 * q.n * (q.T + q.Theta) / rate);
+        if (mode == 1) {
+            std::copy_n(qq, kPrim, &cq_[static_cast<std::size_t>(j) * kPrim]);
+            ccoef_[j] = c;
+            cetab_[j] = etab_[j];
+            ckappa_[j] = kappa_[j];
+            cphi_[j] = phi_[j];
+            ccs_[j] = csound_[j];
+        }
     }
-    last_dt_limit_ = dt_lim;
+    // (A partial re-evaluation has no complete step limit; it keeps the last one.)
+    if (mode != 2) last_dt_limit_ = dt_lim;
     const int np = d == 4 ? kPrim : kPrim - 1; // Theta is reconstructed only when it exists
     for (int j = 1; j < nloc - 1; ++j) {
         const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];
         const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
         const double* c = &q_[static_cast<std::size_t>(j + 1) * kPrim];
         double* s = &slope_[static_cast<std::size_t>(j) * kPrim];
-        for (int k = 0; k < np; ++k) {
-            const int kk = (d == 4 || k < 3) ? k : 4; // skip Theta (index 3) without rotation
-            s[kk] = limiter_(b[kk] - a[kk], c[kk] - b[kk]);
+        if (uniform_) {
+            for (int k = 0; k < np; ++k) {
+                const int kk = (d == 4 || k < 3) ? k : 4; // skip Theta (index 3) without rotation
+                s[kk] = limiter_(b[kk] - a[kk], c[kk] - b[kk]);
+            }
+        } else {
+            // Differences scaled to this cell's width, limited, then bounded by twice the smaller raw
+            // difference so that the face values stay between the neighbours (see the header).
+            const int g = i0 - 2 + j;
+            const double wl = sl_[static_cast<std::size_t>(g) + 2], wr = sr_[static_cast<std::size_t>(g) + 2];
+            for (int k = 0; k < np; ++k) {
+                const int kk = (d == 4 || k < 3) ? k : 4;
+                const double dl = b[kk] - a[kk], dr = c[kk] - b[kk];
+                const double lim = 2.0 * std::min(std::abs(dl), std::abs(dr));
+                s[kk] = std::clamp(limiter_(wl * dl, wr * dr), -lim, lim);
+            }
         }
     }
     // Wall and lid. The mirror ghosts encode the physical conditions of w (odd, w = 0) and of T and
@@ -262,8 +375,11 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
         const double* c = &q_[static_cast<std::size_t>(jn) * kPrim];
         double* sl = &slope_[static_cast<std::size_t>(j) * kPrim];
         const double dir = g == 0 ? 1.0 : -1.0; // slope = (neighbour - cell) / (neighbour offset)
+        // The difference to the interior neighbour, scaled to this cell's width.
+        const double wn = g == 0 ? sr_[2] : sl_[static_cast<std::size_t>(M_) + 1];
         for (int k : {0, 4}) {
             double sk = dir * (c[k] - b[k]);
+            if (!uniform_) sk *= wn;
             double cap = b[k];
             if (k == 0) cap = std::min(cap, n_max - b[0]);
             sk = std::clamp(sk, -cap, cap);
@@ -298,7 +414,7 @@ void Semidiscretization::face_total(int f, int i0, double* F) const {
     const double pL = a[4] + 0.5 * sa[4], pR = b[4] - 0.5 * sb[4];
     const double c = std::max({csound_[jl - 1], csound_[jl], csound_[jr], csound_[jr + 1]});
     face_flux(L, R, pL, pR, c, phi_[jl], phi_[jr], F);
-    const double inv_dz = 1.0 / dz_;
+    const double inv_dz = inv_dc_[static_cast<std::size_t>(f)];
     const double eb = harmonic(etab_[jl], etab_[jr]), kf = harmonic(kappa_[jl], kappa_[jr]);
     const double dw = (b[1] - a[1]) * inv_dz;
     F[1] -= eb * dw;
@@ -319,13 +435,13 @@ bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* 
     flux_.resize(static_cast<std::size_t>(nloc) * 4);
     for (int f = i0; f <= i1; ++f) face_total(f, i0, &flux_[static_cast<std::size_t>(f - i0) * 4]);
     // Divergence and sources.
-    const double inv_dz = 1.0 / dz_;
     const double g = gravity_(t);
     for (int i = i0; i < i1; ++i) {
         const int j = i - i0 + 2;
         const double* Fl = &flux_[static_cast<std::size_t>(i - i0) * 4];
         const double* Fr = Fl + 4;
         double* o = dUdt + static_cast<std::size_t>(i - i0) * d;
+        const double inv_dz = inv_h_[static_cast<std::size_t>(i)];
         for (int c = 0; c < d; ++c) o[c] = (Fl[c] - Fr[c]) * inv_dz;
         const double* q = &q_[static_cast<std::size_t>(j) * kPrim];
         const double moving = std::max(q[0] - n_floor_, 0.0); // only the excess over the floor feels gravity
@@ -389,15 +505,19 @@ double Semidiscretization::wall_stress(const double* U) const {
 
 double Semidiscretization::mass(const double* U) const {
     double m = 0.0;
-    for (int i = 0; i < M_; ++i) m += U[static_cast<std::size_t>(i) * dof_];
-    return m * dz_;
+    if (uniform_) {
+        for (int i = 0; i < M_; ++i) m += U[static_cast<std::size_t>(i) * dof_];
+        return m * h_[0];
+    }
+    for (int i = 0; i < M_; ++i) m += U[static_cast<std::size_t>(i) * dof_] * h_[static_cast<std::size_t>(i)];
+    return m;
 }
 
 std::string Semidiscretization::describe_cell(const double* U, int i) const {
     const double* u = U + static_cast<std::size_t>(i) * dof_;
     const Primitive q = primitive(U, i);
     std::string s = fmt::format("cell {} (z' = {:.4g}): n = {:.6g} (nu = {:.6g}), w = {:.6g}, T = {:.6g}", i,
-                                (i + 0.5) * dz_, u[0], volume_fraction(u[0]), q.w, q.T);
+                                centre(i), u[0], volume_fraction(u[0]), q.w, q.T);
     if (dof_ == 4) s += fmt::format(", Theta = {:.6g}", q.Theta);
     return s;
 }
@@ -409,7 +529,7 @@ std::string Semidiscretization::describe(const BadState& b) const {
     const double w = n != 0.0 ? b.U[1] / n : std::numeric_limits<double>::quiet_NaN();
     const double T = n != 0.0 ? (b.U[2] - 0.5 * b.U[1] * w) / (1.5 * n) : std::numeric_limits<double>::quiet_NaN();
     std::string s = fmt::format("{} in cell {} (z' = {:.4g}) at t = {:.6g}: n = {:.6g} (nu = {:.6g}), w = {:.6g}, T = {:.6g}",
-                                b.what, b.cell, (b.cell + 0.5) * dz_, b.t, n, volume_fraction(n), w, T);
+                                b.what, b.cell, centre(b.cell), b.t, n, volume_fraction(n), w, T);
     if (dof_ == 4) s += fmt::format(", Theta = {:.6g}", n != 0.0 ? b.U[3] / (1.5 * n) : 0.0);
     return s;
 }

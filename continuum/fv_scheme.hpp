@@ -7,15 +7,21 @@
 // q = -kappa dT/dz, q_Theta = -kappa dTheta/dz, g = g_eff(t) (plate frame), S_E = -gamma (or the
 // closure's collisional exchange with rotation), S_R its rotational counterpart.
 //
-// Space: finite volumes of width dz on [0, L], wall at z' = 0 and lid at z' = L, both impermeable.
-// Inviscid fluxes: limited reconstruction of the primitive variables (n, w, T, Theta, p) - the TVD
-// limiters keep face values between neighbouring cell values, so n > 0, T > 0, p > 0 and nu < nu_max at
-// faces whenever they hold in the cells - and the HLL flux with wave speeds bounded by the cells' sound
+// Space: finite volumes on [0, L], wall at z' = 0 and lid at z' = L, both impermeable; the cells are
+// uniform or of varying width h_i (faces given by SchemeSetup::faces, e.g. a stretched grid: see
+// grid.hpp). Inviscid fluxes: limited reconstruction of the primitive variables (n, w, T, Theta, p) -
+// the one-sided differences are scaled to the cell's own width (dl = (q_i - q_{i-1}) 2 h_i / (h_{i-1} +
+// h_i), the same for dr), limited, and the slope is then bounded by twice the smaller raw difference,
+// so the face values q_i +- s/2 stay between neighbouring cell values on any grid (the TVD property;
+// on a uniform grid the bound is the limiter's own and the arithmetic is the uniform one). So n > 0,
+// T > 0, p > 0 and nu < nu_max hold at faces whenever they hold in the cells. On a smoothly stretched
+// grid the scaled differences are the gradient times h_i to O(h^2), so the scheme stays second order.
+// The HLL flux uses wave speeds bounded by the cells' sound
 // speeds (Closure::sound_speed2, evaluated through the identical identity from one eval()). The HLL
 // flux is split by donor cell, F = F+(left) + F-(right); each part is scaled by phi = 1 - n_floor/n of its
 // donor's cell average (the density floor; see below). Viscous and heat fluxes: centred differences at
-// faces with harmonic means of the cell coefficients (so a near-vacuum cell couples only as strongly as
-// its own tiny conductivity allows). Walls: mirror ghost cells (w -> -w); mass, energy and rotational
+// faces (divided by the centre-to-centre distance) with harmonic means of the cell coefficients (so a
+// near-vacuum cell couples only as strongly as its own tiny conductivity allows). Walls: mirror ghost cells (w -> -w); mass, energy and rotational
 // energy fluxes through wall and lid are exactly zero, except the inelastic plate's absorbed energy.
 //
 // Density floor: the vacuum above (and, in flight, below) the layer holds n_floor. Only the excess
@@ -44,6 +50,9 @@ struct Primitive {
 struct SchemeSetup {
     int cells = 0;
     double length = 0;                     // wall-to-lid distance L
+    // Face positions z_0 = 0 < z_1 < ... < z_cells = length (cells + 1 entries); empty: uniform cells
+    // of width length / cells.
+    std::vector<double> faces;
     double n_floor = 0;                    // number-density floor (= 6/pi * volume-fraction floor)
     bool inelastic_wall = false;           // plate absorbs Closure::wall_absorption (else adiabatic)
     SlopeLimiter limiter = nullptr;
@@ -72,7 +81,13 @@ public:
     int cells() const { return M_; }
     int dof() const { return dof_; }
     int size() const { return M_ * dof_; }
-    double dz() const { return dz_; }
+    // Cell geometry: width h_i, faces z_i (i = 0 .. cells()), centre (z_i + z_{i+1}) / 2.
+    double width(int i) const { return h_[static_cast<std::size_t>(i)]; }
+    double face(int i) const { return zf_[static_cast<std::size_t>(i)]; }
+    double centre(int i) const { return 0.5 * (zf_[static_cast<std::size_t>(i)] + zf_[static_cast<std::size_t>(i) + 1]); }
+    double min_width() const { return h_min_; }
+    double max_width() const { return h_max_; }
+    bool uniform() const { return uniform_; }
     double length() const { return L_; }
     double n_floor() const { return n_floor_; }
     bool has_rotation() const { return dof_ == 4; }
@@ -100,12 +115,19 @@ public:
     void to_internal(const double* U, double* V, int ncells) const;
     void to_conserved(const double* V, double* U, int ncells) const;
     bool rhs_internal(double t, const double* V, double* dVdt) const;
+    // Difference-quotient Jacobians (serial, whole grid): rhs_internal_cache evaluates at V and keeps each
+    // cell's primitives and closure coefficients; rhs_internal_reuse then evaluates at a V' that differs
+    // from V only in the cells with changed[i] != 0, recomputing the closures of those cells alone
+    // (the rest are pure functions of unchanged unknowns, so the result is bitwise that of
+    // rhs_internal(V')). The cache lives until the next rhs_internal_cache.
+    bool rhs_internal_cache(double t, const double* V, double* dVdt) const;
+    bool rhs_internal_reuse(double t, const double* V, double* dVdt, const unsigned char* changed) const;
     // As rhs_ghosted, in the internal unknowns; Vg holds cells [i0 - 2, i1 + 2) (ghost slots ignored).
     bool rhs_internal_ghosted(double t, const double* Vg, int i0, int i1, double* dVdt) const;
 
     // Step limit of the state of the most recent successful rhs() (a free by-product; same definition).
     double last_stable_dt() const { return last_dt_limit_; }
-    // Explicit step limit at CFL number 1: min over cells of dz/(|w| + c), dz^2/(2 D) with D the largest
+    // Explicit step limit at CFL number 1: min over cells of h_i/(|w| + c), h_i^2/(2 D) with D the largest
     // diffusivity (eta_b/n, kappa/(3n/2)), and the cooling/exchange time (3/2) n T / |S_E|.
     double stable_dt(const double* U) const;
 
@@ -114,7 +136,7 @@ public:
     double wall_stress(const double* U) const;
 
     Primitive primitive(const double* U, int i) const;
-    // Total mass per area, sum n_i dz.
+    // Total mass per area, sum n_i h_i.
     double mass(const double* U) const;
     // First inadmissible state found by the most recent failing rhs()/stable_dt()/check().
     const BadState& last_bad_state() const { return bad_; }
@@ -138,7 +160,15 @@ private:
 
     const Closure& closure_;
     int M_, dof_;
-    double L_, dz_, n_floor_;
+    double L_, n_floor_;
+    bool uniform_ = true;
+    double h_min_ = 0, h_max_ = 0;
+    // Geometry, indexed by global cell (h_, inv_h_), by face (zf_, inv_dc_: 1 / centre distance across the
+    // face; the wall and lid faces use the mirror ghosts' distance h_0 and h_{M-1}), and the width
+    // ratios of the slope scaling, sl_[i] = 2 h_i / (h_{i-1} + h_i) and sr_[i] = 2 h_i / (h_i + h_{i+1})
+    // for cells -2 .. M + 1 (ghosts mirror the widths of the cells they mirror), stored from index 0.
+    std::vector<double> h_, inv_h_, zf_, inv_dc_, sl_, sr_;
+    double width_any(int g) const; // width of cell g, ghosts included (mirrored)
     bool inelastic_;
     SlopeLimiter limiter_;
     std::function<double(double)> gravity_;
@@ -148,6 +178,12 @@ private:
     bool sound_speed_identity_ = false; // closure's c^2 equals (dp/dn)_T + (dp/dT)_n 2p/(3n^2)
     mutable std::vector<double> ug_, pad_, q_, slope_, flux_, etab_, kappa_, phi_, csound_;
     mutable double last_dt_limit_ = 0;
+    // Jacobian cache (rhs_internal_cache / _reuse): mode 0 off, 1 fill, 2 reuse unchanged cells.
+    mutable int cache_mode_ = 0;
+    mutable bool cache_valid_ = false;
+    mutable const unsigned char* changed_ = nullptr;
+    mutable std::vector<double> cq_, cetab_, ckappa_, cphi_, ccs_;
+    mutable std::vector<Coefficients> ccoef_;
     mutable std::vector<Coefficients> coef_;
     mutable BadState bad_;
 };

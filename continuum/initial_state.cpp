@@ -10,7 +10,7 @@ namespace granshock::continuum {
 
 std::vector<double> settled_slab(const Semidiscretization& sd, const SlabSpec& spec) {
     const double n_s = spec.nu_slab * 6.0 / std::numbers::pi;
-    const double nf = sd.n_floor(), dz = sd.dz(), L = sd.length();
+    const double nf = sd.n_floor(), L = sd.length();
     if (!(spec.depth > 0.0)) throw std::invalid_argument(fmt::format("continuum: layer depth {} must be positive", spec.depth));
     if (!(spec.nu_slab > 0.0 && spec.nu_slab < nu_max) || n_s <= nf)
         throw std::invalid_argument(fmt::format("continuum: slab volume fraction {} must lie between the floor and {}",
@@ -24,7 +24,9 @@ std::vector<double> settled_slab(const Semidiscretization& sd, const SlabSpec& s
     const int d = sd.dof();
     std::vector<double> U(static_cast<std::size_t>(sd.size()));
     for (int i = 0; i < sd.cells(); ++i) {
-        const double frac = std::clamp(h / dz - i, 0.0, 1.0);
+        // Filled fraction of cell i (the uniform grid's arithmetic on a uniform grid).
+        const double frac = sd.uniform() ? std::clamp(h / sd.width(0) - i, 0.0, 1.0)
+                                         : std::clamp((h - sd.face(i)) / sd.width(i), 0.0, 1.0);
         const double n = nf + (n_s - nf) * frac;
         double* u = &U[static_cast<std::size_t>(i) * d];
         u[0] = n;

@@ -1,7 +1,7 @@
 #pragma once
 // The initial state of a continuum run: a settled slab at rest on the wall. Uniform volume fraction
 // nu_slab and temperature T0 up to the height that holds exactly `depth` grains per area (the top cell
-// partly filled), the density floor everywhere, so that sum n_i dz = depth to round-off.
+// partly filled), the density floor everywhere, so that sum n_i h_i = depth to round-off.
 #include <vector>
 
 #include "continuum/fv_scheme.hpp"

@@ -113,6 +113,20 @@ private:
                                                  xs, xs + xm, gxs, gxs + gxm));
         xs_ = xs;
         xm_ = xm;
+        // The grid's geometry on the DMDA: its coordinates are the cell centres (uniform or stretched;
+        // the scheme itself reads the widths from the Semidiscretization, identical on every rank).
+        {
+            DM cdm;
+            Vec coords;
+            pcheck(DMGetCoordinateDM(da_, &cdm), "DMGetCoordinateDM");
+            pcheck(DMCreateGlobalVector(cdm, &coords), "DMCreateGlobalVector(coordinates)");
+            PetscScalar* c;
+            pcheck(VecGetArray(coords, &c), "VecGetArray(coordinates)");
+            for (PetscInt i = 0; i < xm; ++i) c[i] = sd_.centre(static_cast<int>(xs + i));
+            pcheck(VecRestoreArray(coords, &c), "VecRestoreArray(coordinates)");
+            pcheck(DMSetCoordinates(da_, coords), "DMSetCoordinates");
+            pcheck(VecDestroy(&coords), "VecDestroy(coordinates)");
+        }
         pcheck(DMCreateGlobalVector(da_, &X_), "DMCreateGlobalVector");
         pcheck(VecDuplicate(X_, &Xi_), "VecDuplicate");
         {

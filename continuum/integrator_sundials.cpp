@@ -201,19 +201,33 @@ private:
         double* yt = self->ytmp_.data();
         double* ft = self->ftmp_.data();
         std::copy(yd, yd + N, yt);
+        // One evaluation at y that keeps every cell's closure data: each perturbed evaluation below
+        // then recomputes the primitives and closures of its perturbed cells only (a fifth of them);
+        // the Jacobian is bitwise the same, a run costs 10 % fewer instructions (callgrind, 200 cells).
+        // (fy is CVODE's f(t, y); this evaluation reproduces it, and fills the cache.)
+        ++self->jac_rhs_evals_;
+        try {
+            if (!sd.rhs_internal_cache(t, yd, ft)) return 1;
+        } catch (...) {
+            return -1;
+        }
+        std::vector<unsigned char>& changed = self->changed_;
+        changed.assign(static_cast<std::size_t>(M), 0);
         for (int c0 = 0; c0 < std::min(period, M); ++c0)
             for (int k = 0; k < d; ++k) {
                 for (int cell = c0; cell < M; cell += period) {
                     const sunindextype j = static_cast<sunindextype>(cell) * d + k;
                     yt[j] += std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+                    changed[cell] = 1;
                 }
                 ++self->jac_rhs_evals_;
                 bool ok = false;
                 try {
-                    ok = sd.rhs_internal(t, yt, ft);
+                    ok = sd.rhs_internal_reuse(t, yt, ft, changed.data());
                 } catch (...) {
                     return -1;
                 }
+                for (int cell = c0; cell < M; cell += period) changed[cell] = 0;
                 if (!ok) return 1; // recoverable: CVODE retries the step shorter
                 for (int cell = c0; cell < M; cell += period) {
                     const sunindextype j = static_cast<sunindextype>(cell) * d + k;
@@ -243,13 +257,31 @@ private:
             const double r = self->rtol_ * std::abs(n) + self->atol_;
             rsum += r * r;
         }
-        // The correction of least weighted norm that restores sum n_i dz = mass0: c_i proportional to
-        // the squared tolerance scale of cell i, so vacuum cells are essentially untouched.
-        const double delta = self->mass0_ / self->sd_.dz() - mass;
+        // The correction of least weighted norm that restores sum n_i h_i = mass0: c_i proportional to
+        // the squared tolerance scale of cell i (times h_i on a non-uniform grid), so vacuum cells are
+        // essentially untouched.
+        const Semidiscretization& sd = self->sd_;
+        if (sd.uniform()) {
+            const double delta = self->mass0_ / sd.width(0) - mass;
+            for (int i = 0; i < M; ++i) {
+                const double r = self->rtol_ * std::abs(y[i * d]) + self->atol_;
+                for (int k = 0; k < d; ++k) c[i * d + k] = 0.0;
+                c[i * d] = delta * r * r / rsum;
+            }
+            return 0;
+        }
+        // min sum (c_i / r_i)^2 subject to sum h_i c_i = delta: c_i = delta h_i r_i^2 / sum h_j^2 r_j^2.
+        double hm = 0.0, hr = 0.0;
+        for (int i = 0; i < M; ++i) {
+            const double r = self->rtol_ * std::abs(y[i * d]) + self->atol_, h = sd.width(i);
+            hm += h * y[i * d];
+            hr += h * h * r * r;
+        }
+        const double delta = self->mass0_ - hm;
         for (int i = 0; i < M; ++i) {
             const double r = self->rtol_ * std::abs(y[i * d]) + self->atol_;
             for (int k = 0; k < d; ++k) c[i * d + k] = 0.0;
-            c[i * d] = delta * r * r / rsum;
+            c[i * d] = delta * sd.width(i) * r * r / hr;
         }
         return 0;
     }
@@ -291,6 +323,7 @@ private:
     std::string last_error_;
     std::vector<double> fy_, ytmp_, ftmp_;
     long jac_rhs_evals_ = 0;
+    std::vector<unsigned char> changed_;
 };
 
 } // namespace

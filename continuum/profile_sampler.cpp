@@ -22,7 +22,6 @@ ProfileSampler::ProfileSampler(const Scene& scene, const Semidiscretization& sd)
 }
 
 void ProfileSampler::add_phase(int k, double t, const double* U) {
-    const double dz = sd_.dz();
     const double base = scene_.drive.plate_z(t) + 0.5; // lab height of the wall (centre-contact plane)
     const double vp = scene_.drive.plate_v(t);
     const std::size_t row = static_cast<std::size_t>(k) * Z_;
@@ -30,7 +29,8 @@ void ProfileSampler::add_phase(int k, double t, const double* U) {
     for (int i = 0; i < sd_.cells(); ++i) {
         const Primitive q = sd_.primitive(U, i);
         const double wl = q.w + vp; // lab-frame velocity
-        const double z0 = base + i * dz, z1 = z0 + dz;
+        const double dz = sd_.width(i);
+        const double z0 = base + sd_.face(i), z1 = base + sd_.face(i + 1);
         m += q.n * dz;
         mz += q.n * dz * 0.5 * (z0 + z1);
         ke += dz * q.n * (0.5 * wl * wl + 1.5 * q.T);

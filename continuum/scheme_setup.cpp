@@ -1,5 +1,7 @@
 #include "continuum/scheme_setup.hpp"
 
+#include "continuum/grid.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -11,6 +13,15 @@ SchemeSetup scheme_setup(const Scene& scene) {
     SchemeSetup s;
     s.cells = cs.cells;
     s.length = cs.lid_height;
+    if (cs.grid != "uniform") {
+        GridSpec g;
+        g.cells = cs.cells;
+        g.length = cs.lid_height;
+        g.fine_height = cs.fine_height > 0.0 ? cs.fine_height : default_fine_height(scene);
+        g.stretch = cs.stretch;
+        // A fine region reaching the lid is the uniform grid.
+        if (g.fine_height < g.length) s.faces = make_faces(cs.grid, g);
+    }
     s.n_floor = cs.density_floor * 6.0 / std::numbers::pi;
     if (cs.plate_bc == "adiabatic") s.inelastic_wall = false;
     else if (cs.plate_bc == "inelastic") s.inelastic_wall = true;

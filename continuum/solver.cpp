@@ -189,7 +189,14 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     p.stats["cpu_seconds_per_cycle"] = cpu / total_cycles;
     p.stats["cycles_total"] = total_cycles;
     p.stats["cells"] = sd.cells();
-    p.stats["dz"] = sd.dz();
+    p.stats["dz"] = sd.min_width(); // the finest cell (the only width on a uniform grid)
+    p.stats["dz_max"] = sd.max_width();
+    {
+        int fine = 0;
+        while (fine < sd.cells() && sd.width(fine) <= sd.min_width() * (1.0 + 1e-9)) ++fine;
+        p.stats["fine_cells"] = fine;
+        p.stats["fine_height"] = sd.face(fine);
+    }
     p.stats["lid_height"] = sd.length();
     p.stats["mass_per_area"] = mass0;
     p.stats["mass_relative_drift"] = max_drift;
@@ -200,6 +207,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     p.stats_text["integrator"] = integ->description();
     p.stats_text["closure"] = closure->name();
     p.stats_text["limiter"] = cs.limiter;
+    p.stats_text["grid"] = cs.grid;
     p.stats_text["friction"] = cs.friction;
     p.stats_text["plate_bc"] = cs.plate_bc;
     return p;

@@ -89,6 +89,7 @@ const std::vector<std::string> kFriction{"none", "effective-restitution", "two-t
 const std::vector<std::string> kPlateBc{"adiabatic", "inelastic"};
 const std::vector<std::string> kIntegrators{"sundials", "petsc", "explicit"};
 const std::vector<std::string> kLimiters{"minmod", "mc", "vanleer"};
+const std::vector<std::string> kGrids{"uniform", "stretched"};
 
 const std::vector<KeySpec>& schema() {
     static const std::vector<KeySpec> s = [] {
@@ -132,6 +133,10 @@ const std::vector<KeySpec>& schema() {
         add("continuum.limiter", Kind::string, false, "one of " + list(kLimiters), one_of(kLimiters));
         add("continuum.cells", Kind::integer, false, "an integer from 10 to 1000000", int_in(10, 1'000'000));
         add("continuum.lid_height", Kind::number, false, "a number > 0", num_gt(0.0));
+        add("continuum.grid", Kind::string, false, "one of " + list(kGrids), one_of(kGrids));
+        add("continuum.fine_height", Kind::number, false, "a number >= 0 (0: derived from the scene)", num_in(0.0, 1e300));
+        add("continuum.stretch", Kind::number, false, "a number in (1, 1000]", [](const TomlValue& n) {
+            double x; return finite_num(n, x) && x > 1 && x <= 1000; });
         add("continuum.rtol", Kind::number, false, "a number in (0, 0.1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
         add("continuum.atol", Kind::number, false, "a number in (0, 0.1]", [](const TomlValue& n) {
@@ -407,6 +412,12 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     c.limiter = get_str(kv, "continuum.limiter", "minmod");
     c.cells = static_cast<int>(get_int(kv, "continuum.cells", 400));
     c.lid_height = get_num(kv, "continuum.lid_height", std::max(60.0, sm.z_max));
+    c.grid = get_str(kv, "continuum.grid", "uniform");
+    c.fine_height = get_num(kv, "continuum.fine_height", 0.0);
+    c.stretch = get_num(kv, "continuum.stretch", 4.0);
+    if (c.fine_height >= c.lid_height)
+        errors.push_back(fmt::format("{}: continuum.fine_height = {}: must be below continuum.lid_height = {}", origin,
+                                     c.fine_height, c.lid_height));
     c.rtol = get_num(kv, "continuum.rtol", 1e-5);
     c.atol = get_num(kv, "continuum.atol", 1e-8);
     c.density_floor = get_num(kv, "continuum.density_floor", 1e-6);
@@ -490,9 +501,11 @@ std::string effective_toml(const Scene& s) {
                      num(m.tc), m.check ? "true" : "false", num(m.max_overlap));
     const ContinuumSettings& c = s.continuum;
     t += fmt::format("[continuum]\nclosure = {}\nrestitution = {}\nfriction = {}\nplate_bc = {}\nintegrator = {}\n"
-                     "limiter = {}\ncells = {}\nlid_height = {}\nrtol = {}\natol = {}\ndensity_floor = {}\ncfl = {}\n",
+                     "limiter = {}\ncells = {}\nlid_height = {}\ngrid = {}\nfine_height = {}\nstretch = {}\nrtol = {}\n"
+                     "atol = {}\ndensity_floor = {}\ncfl = {}\n",
                      q(c.closure), q(c.restitution), q(c.friction), q(c.plate_bc), q(c.integrator), q(c.limiter),
-                     c.cells, num(c.lid_height), num(c.rtol), num(c.atol), num(c.density_floor), num(c.cfl));
+                     c.cells, num(c.lid_height), q(c.grid), num(c.fine_height), num(c.stretch), num(c.rtol), num(c.atol),
+                     num(c.density_floor), num(c.cfl));
     if (s.sidewalls != Sidewalls::none)
         t += "# note: the 1D continuum ignores box.sidewalls (horizontally uniform model)\n";
     return t;

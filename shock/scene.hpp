@@ -72,6 +72,9 @@ struct ContinuumSettings {
     std::string integrator = "sundials";     // "sundials", "petsc", "explicit"
     std::string limiter = "minmod";          // "minmod", "mc", "vanleer"
     int cells = 400;                         // finite volumes between wall and lid
+    std::string grid = "uniform";            // "uniform", "stretched" (fine cells up to fine_height, then growing)
+    double fine_height = 0;                  // stretched: top of the fine region above the wall; 0 = from the scene
+    double stretch = 4;                      // stretched: top cell width over fine cell width (> 1)
     double lid_height = 0;                   // lid above the wall; default max(60, z_max)
     double rtol = 1e-5;
     double atol = 1e-8;

@@ -8,10 +8,12 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <tuple>
 #include <vector>
 
 #include "continuum/closures.hpp"
 #include "continuum/fv_scheme.hpp"
+#include "continuum/grid.hpp"
 #include "continuum/integrator.hpp"
 #include "continuum/limiters.hpp"
 #include "shock/scene.hpp"
@@ -71,13 +73,15 @@ struct Problem {
     std::unique_ptr<Semidiscretization> sd;
 };
 
-Problem make_problem(int cells, const std::string& limiter) {
+// faces: empty for the uniform grid, else the cells + 1 face positions on [0, kL].
+Problem make_problem(int cells, const std::string& limiter, const std::vector<double>& faces = {}) {
     Problem p;
     p.scene = load_scene("shock-frictionless", {{"continuum.restitution", "constant"}});
     p.closure = make_closure(p.scene);
     SchemeSetup s;
     s.cells = cells;
     s.length = kL;
+    s.faces = faces;
     s.n_floor = 1e-12;
     s.limiter = find_limiter(limiter);
     s.gravity = [](double) { return kG; };
@@ -86,7 +90,7 @@ Problem make_problem(int cells, const std::string& limiter) {
     const Closure* cl = p.closure.get();
     const double nf = s.n_floor;
     p.sd->set_extra_source([sd, cl, nf](double t, int i, double* out) {
-        const double dz = sd->dz(), z0 = i * dz;
+        const double dz = sd->width(i), z0 = sd->face(i);
         double Fl[3], Fr[3];
         flux(*cl, z0, t, Fl);
         flux(*cl, z0 + dz, t, Fr);
@@ -109,7 +113,7 @@ std::vector<double> exact_averages(const Semidiscretization& sd, double t) {
     std::vector<double> U(static_cast<std::size_t>(sd.size()), 0.0);
     for (int i = 0; i < sd.cells(); ++i)
         for (int g = 0; g < 5; ++g) {
-            const double z = (i + 0.5 * (1.0 + gx[g])) * sd.dz();
+            const double z = sd.face(i) + 0.5 * (1.0 + gx[g]) * sd.width(i);
             double u[3], ut[3];
             conserved(exact(z, t), u, ut);
             for (int c = 0; c < 3; ++c) U[static_cast<std::size_t>(i) * 3 + c] += 0.5 * gw[g] * u[c];
@@ -136,8 +140,8 @@ std::pair<double, double> l1_errors(const Semidiscretization& sd, const std::vec
     const std::vector<double> X = exact_averages(sd, t);
     double en = 0, eE = 0;
     for (int i = 0; i < sd.cells(); ++i) {
-        en += std::abs(U[i * 3] - X[i * 3]) * sd.dz();
-        eE += std::abs(U[i * 3 + 2] - X[i * 3 + 2]) * sd.dz();
+        en += std::abs(U[i * 3] - X[i * 3]) * sd.width(i);
+        eE += std::abs(U[i * 3 + 2] - X[i * 3 + 2]) * sd.width(i);
     }
     return {en, eE};
 }
@@ -169,6 +173,50 @@ TEST_P(SpaceOrder, SecondOrderInL1) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Limiters, SpaceOrder, ::testing::Values("minmod", "mc", "vanleer"));
+
+// The same manufactured solution on stretched grids (grid.hpp): fine cells on [0, 4], then cells growing
+// geometrically to the lid at 10, the top cell 6 fine widths wide (neighbour ratio up to 1.2 at 50
+// cells). At a fixed stretch every width halves when the cells double: the designed second order must
+// show as on the uniform grid.
+class StretchedSpaceOrder : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StretchedSpaceOrder, SecondOrderInL1) {
+    const std::string limiter = GetParam();
+    const double t_end = 0.5;
+    std::vector<std::pair<double, double>> err;
+    std::vector<double> hmax;
+    for (int cells : {50, 100, 200, 400}) {
+        GridSpec g;
+        g.cells = cells;
+        g.length = kL;
+        g.fine_height = 4.0;
+        g.stretch = 6.0;
+        const Problem p = make_problem(cells, limiter, stretched_faces(g));
+        ASSERT_FALSE(p.sd->uniform());
+        EXPECT_GT(p.sd->max_width() / p.sd->min_width(), 5.0); // truly stretched
+        hmax.push_back(p.sd->max_width());
+        const std::vector<double> U = integrate(p, "sundials", t_end, 1e-10, 0.4);
+        err.push_back(l1_errors(*p.sd, U, t_end));
+    }
+    for (std::size_t k = 1; k < err.size(); ++k) {
+        const double on = std::log2(err[k - 1].first / err[k].first), oE = std::log2(err[k - 1].second / err[k].second);
+        std::printf("stretched, limiter %s: refinement %zu (h_max %.3f -> %.3f): L1(n) %.3e -> %.3e order %.2f; "
+                    "L1(E) order %.2f\n", limiter.c_str(), k, hmax[k - 1], hmax[k], err[k - 1].first, err[k].first, on, oE);
+        EXPECT_NEAR(hmax[k - 1] / hmax[k], 2.0, 0.1); // every width halves
+        // The order rises towards 2 as the grid resolves the wave (measured, n and E, refinements 1 -> 3:
+        // minmod 1.19 / 1.45 -> 1.88 / 1.60, mc 1.78 / 1.71 -> 2.02 / 1.93, vanleer 1.59 / 1.46 -> 2.11 / 1.88);
+        // the finest refinement must show it.
+        const double min_order = limiter == "minmod" ? 1.5 : 1.8;
+        if (k == 3) {
+            EXPECT_GT(on, min_order);
+            EXPECT_GT(oE, min_order);
+        }
+    }
+    // Measured at 400 cells: minmod 1.1e-3, mc 3.7e-4, vanleer 3.8e-4.
+    EXPECT_LT(err.back().first, limiter == "minmod" ? 1.5e-3 : 5e-4);
+}
+
+INSTANTIATE_TEST_SUITE_P(Limiters, StretchedSpaceOrder, ::testing::Values("minmod", "mc", "vanleer"));
 
 TEST(TimeOrder, ExplicitSspRk3IsThirdOrder) {
     // Same grid, step sizes cfl * (stable step): the differences to a much finer-step solution shrink

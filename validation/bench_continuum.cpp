@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <stdexcept>
 
@@ -11,6 +12,7 @@
 
 #include "continuum/closures.hpp"
 #include "continuum/solver.hpp"
+#include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
 
 namespace granshock::validation {
@@ -49,7 +51,27 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
     auto log = [&](const std::string& s) { if (o.log) o.log(s); };
     for (const std::string& scene : o.scenes) {
         log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
-        const Profile ref = run(scene, base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter));
+        const Overrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
+        Profile ref;
+        std::string ref_path;
+        if (!o.reference_dir.empty()) {
+            auto val = [&](const std::string& k) {
+                for (const auto& kv : ref_ov)
+                    if (kv.first == k) return kv.second;
+                return std::string();
+            };
+            ref_path = (std::filesystem::path(o.reference_dir) /
+                        fmt::format("{}-reference-{}-{}-{}-t{}c{}p{}.h5", scene, o.reference_cells, num(o.reference_rtol),
+                                    o.reference_limiter, val("sampling.transient_cycles"), o.cycles, o.phases))
+                           .string();
+        }
+        if (!ref_path.empty() && std::filesystem::exists(ref_path)) {
+            log("  reading the reference " + ref_path);
+            ref = read_profile(ref_path);
+        } else {
+            ref = run(scene, ref_ov);
+            if (!ref_path.empty()) write_profile(ref, ref_path, false);
+        }
         ContinuumBenchRow rr;
         rr.scene = scene;
         rr.integrator = "sundials";
@@ -91,7 +113,9 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
                     }
                     log(fmt::format("{}: {} {} {} cells rtol {}", scene, integ, limiter, cells, rtol));
                     try {
-                        const Profile p = run(scene, base_overrides(o, scene, integ, cells, rtol, limiter));
+                        Overrides ov = base_overrides(o, scene, integ, cells, rtol, limiter);
+                        ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());
+                        const Profile p = run(scene, ov);
                         const auto [enu, eT] = profile_errors(p, ref);
                         r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
                         r.wall_per_cycle = p.stats.at("wall_seconds_per_cycle");

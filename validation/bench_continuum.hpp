@@ -28,16 +28,26 @@ struct ContinuumBenchOptions {
     std::string reference_limiter = "minmod";
     int reference_cells = 3200;                     // reference: sundials at rtol 1e-7 on this grid
     double reference_rtol = 1e-7;
-    int transient_cycles = 4;
-    // Scenes that need a longer transient to reach their limit cycle (measured in the issue-4 report:
-    // the frictional layer at 800 cells changes by E_nu 4 % / E_T 24 % between 4 and 8 transient
-    // cycles, 1.7 % / 5 % between 8 and 12 and 0.24 % / 0.7 % between 12 and 16; with 4 cycles its
-    // "grid error" was this transient, not the discretisation). Overrides transient_cycles.
-    std::map<std::string, int> transient_cycles_of_scene = {{"shock-frictional", 16}};
+    // Transient cycles before sampling: both default scenes need 16 to reach their limit cycle. The
+    // frictional layer at 800 cells changes by E_nu 4 % / E_T 24 % between 4 and 8 transient cycles,
+    // 1.7 % / 5 % between 8 and 12 and 0.24 % / 0.7 % between 12 and 16; the frictionless one (200
+    // cells, vanleer, rtol 1e-3) by E_nu 8.6 % between 4 and 12, 1.8 % between 8 and 12, 0.4 % between
+    // 12 and 16 and 0.05 % between 16 and 20. With 4 cycles a run's "grid error" was mostly the
+    // transient's sensitivity, not the discretisation.
+    int transient_cycles = 16;
+    // Scenes that need a different transient (overrides transient_cycles).
+    std::map<std::string, int> transient_cycles_of_scene = {};
     int cycles = 2;
     int phases = 20;
     // Skip runs whose estimated cost exceeds this many CPU seconds per cycle (explicit on fine grids).
     double max_seconds_per_cycle = 30.0;
+    // Scene overrides of the ladder runs (not of the reference), e.g. continuum.grid = stretched: the
+    // reference stays the fine uniform solution every variant is measured against.
+    std::vector<std::pair<std::string, std::string>> overrides;
+    // If not empty: the reference profiles are read from / written to this directory
+    // (<scene>-reference-<cells>-<rtol>-<limiter>-t<transient>c<cycles>p<phases>.h5), so repeated
+    // benchmarks do not recompute them.
+    std::string reference_dir;
     std::function<void(const std::string&)> log; // progress lines (may be empty)
 };
 

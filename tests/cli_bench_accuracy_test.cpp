@@ -12,6 +12,7 @@
 #include "cli_run_command.hpp"
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
@@ -51,7 +52,7 @@ TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
 }
 
 TEST(CliBench, QuickAccuracyWritesTheEqualAccuracyTableAsJson) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_bench";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_bench");
     fs::create_directories(dir);
     const fs::path json = dir / "accuracy.json";
     fs::remove(json);

@@ -13,6 +13,7 @@
 
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 namespace fs = std::filesystem;
@@ -23,7 +24,7 @@ using Result = granshock::testing::CommandResult;
 Result run(const std::string& args) { return granshock::testing::run_granshock(args); }
 
 std::string scratch(const std::string& name) {
-    fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli";
+    fs::path dir = granshock::testing::scratch_dir("granshock_cli");
     fs::create_directories(dir);
     fs::remove_all(dir / name);
     return (dir / name).string();

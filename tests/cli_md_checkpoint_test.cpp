@@ -16,6 +16,7 @@
 #include "md/simulation.hpp"
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 namespace fs = std::filesystem;
@@ -62,7 +63,7 @@ int wait_exit(pid_t pid) {
 } // namespace
 
 TEST(CliMdCheckpoint, KilledRunResumesToTheUninterruptedProfileBitwise) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_ckpt";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_ckpt");
     fs::remove_all(dir);
     fs::create_directories(dir);
     const std::string out = (dir / "run.h5").string(), ckpt = out + ".ckpt";

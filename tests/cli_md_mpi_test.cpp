@@ -16,6 +16,7 @@
 #include "md/simulation.hpp"
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 namespace fs = std::filesystem;
@@ -68,7 +69,7 @@ TEST(CliMdMpi, TwoRanksWriteTheSequentialTwoReplicaMergeBitwise) {
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
     std::string where;
     ASSERT_EQ(shell("command -v mpiexec", where), 0) << "mpiexec not found: " << where;
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_mpi";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_mpi");
     fs::create_directories(dir);
     const std::string out = (dir / "two.h5").string();
     fs::remove(out);
@@ -94,7 +95,7 @@ TEST(CliMdMpi, TwoRanksWriteTheSequentialTwoReplicaMergeBitwise) {
 TEST(CliMdMpi, TwoRankCheckpointResumesToTheSameMerge) {
     setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
     setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_mpi";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_mpi");
     fs::create_directories(dir);
     const std::string first = (dir / "first.h5").string(), ckpt = first + ".ckpt", resumed = (dir / "resumed.h5").string();
     for (const auto& p : {first, ckpt, resumed}) fs::remove(p);
@@ -116,7 +117,7 @@ TEST(CliMdMpi, TwoRankCheckpointResumesToTheSameMerge) {
 // `--replicas K` runs the same replicas one after another in one process: the file is the merge that
 // mpiexec -n K writes. It refuses checkpoints (use mpiexec for those) and running under mpiexec.
 TEST(CliMdMpi, ReplicasOptionWritesTheSameMergeInOneProcess) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_cli_mpi";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_mpi");
     fs::create_directories(dir);
     const std::string out = (dir / "replicas.h5").string();
     fs::remove(out);

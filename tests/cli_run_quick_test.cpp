@@ -11,11 +11,12 @@
 #include "cli_run_command.hpp"
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include "scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 
 TEST(CliRun, QuickMainJobWritesACompleteReport) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_run_quick";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_run_quick");
     fs::remove_all(dir);
     const auto r = granshock::testing::run_granshock("run --quick -o " + dir.string());
     const std::string& out = r.out;

@@ -17,6 +17,7 @@
 #include "md/simulation.hpp"
 #include "shock/errors.hpp"
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 namespace fs = std::filesystem;
@@ -31,7 +32,7 @@ Overrides tiny_overrides() {
 }
 
 std::string scratch(const std::string& name) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_md_ckpt";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_md_ckpt");
     fs::create_directories(dir);
     fs::remove(dir / name);
     return (dir / name).string();

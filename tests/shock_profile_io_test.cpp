@@ -12,6 +12,7 @@
 #include "shock/output_file.hpp"
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 namespace fs = std::filesystem;
@@ -19,7 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string temp_path(const std::string& name) {
-    fs::path dir = fs::path(::testing::TempDir()) / "granshock_profile_io";
+    fs::path dir = granshock::testing::scratch_dir("granshock_profile_io");
     fs::create_directories(dir);
     fs::path p = dir / name;
     fs::remove(p);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "shock/scene.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 
@@ -248,7 +249,7 @@ TEST(Scene, CrossKeyRules) {
 }
 
 TEST(Scene, LoadsFilesAndRejectsMissingOnes) {
-    const std::string path = ::testing::TempDir() + "/scene_test.toml";
+    const std::string path = (granshock::testing::scratch_dir("granshock_scene_test") / "scene_test.toml").string();
     { std::ofstream(path) << kBase; }
     EXPECT_EQ(load_scene(path).name, "t");
     EXPECT_THROW(load_scene("/nonexistent/scene.toml"), SceneError);

@@ -15,6 +15,7 @@
 #include "synthetic_shock.hpp"
 #include "validation/bench_accuracy.hpp"
 #include "validation/metrics.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 using namespace granshock::validation;
@@ -307,7 +308,7 @@ TEST(ValidationBenchAccuracy, SmallLayerErrorsFallAsOneOverSqrtCycles) {
 // ---------------------------------------------------------------- the main job's points
 
 TEST(ValidationBenchAccuracy, MainJobBenchmarkPoints) {
-    const fs::path dir = fs::path(::testing::TempDir()) / "granshock_bench_accuracy_test";
+    const fs::path dir = granshock::testing::scratch_dir("granshock_bench_accuracy_test");
     fs::remove_all(dir);
     fs::create_directories(dir);
     granshock::testing::ToyShock mdt;

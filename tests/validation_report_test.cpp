@@ -15,6 +15,7 @@
 #include "synthetic_shock.hpp"
 #include "validation/metrics.hpp"
 #include "validation/report.hpp"
+#include "scratch_dir.hpp"
 
 using namespace granshock;
 using namespace granshock::validation;
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path fresh_dir(const std::string& name) {
-    const fs::path d = fs::path(::testing::TempDir()) / "granshock_report_test" / name;
+    const fs::path d = granshock::testing::scratch_dir("granshock_report_test") / name;
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

@@ -1,5 +1,7 @@
 #include "continuum/grid.hpp"
 
+#include "continuum/named_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -25,8 +27,8 @@ void check_common(const GridSpec& s, const char* grid) {
         throw std::invalid_argument(fmt::format("continuum.grid = \"{}\": the lid height {} must be positive and finite", grid, s.length));
 }
 
-std::map<std::string, GridBuilder>& registry() {
-    static std::map<std::string, GridBuilder> r{{"uniform", &uniform_faces}, {"stretched", &stretched_faces}};
+NamedRegistry<GridBuilder>& registry() {
+    static NamedRegistry<GridBuilder> r("continuum.grid", "grid", {{"uniform", &uniform_faces}, {"stretched", &stretched_faces}});
     return r;
 }
 
@@ -98,24 +100,11 @@ std::vector<double> stretched_faces(const GridSpec& s) {
     return z;
 }
 
-std::vector<double> make_faces(const std::string& name, const GridSpec& spec) {
-    const auto& r = registry();
-    if (auto it = r.find(name); it != r.end()) return it->second(spec);
-    std::string known;
-    for (const auto& [k, v] : r) known += (known.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("continuum.grid = \"" + name + "\": unknown grid; known: " + known);
-}
+std::vector<double> make_faces(const std::string& name, const GridSpec& spec) { return registry().at(name)(spec); }
 
-void register_grid(const std::string& name, GridBuilder builder) {
-    if (name.empty() || !builder) throw std::invalid_argument("register_grid: empty name or builder");
-    registry()[name] = std::move(builder);
-}
+void register_grid(const std::string& name, GridBuilder builder) { registry().add(name, std::move(builder)); }
 
-std::vector<std::string> grid_names() {
-    std::vector<std::string> names;
-    for (const auto& [k, v] : registry()) names.push_back(k);
-    return names;
-}
+std::vector<std::string> grid_names() { return registry().names(); }
 
 double inelastic_ball_flight_height(double gamma, double omega, int cycles) {
     if (!(gamma > 0.0) || !(omega > 0.0) || cycles < 2)

@@ -50,7 +50,7 @@ double ErrorPool::scale() const {
 }
 
 bool ErrorPool::plateau(double tolerance) const {
-    const int L = replica_ >= 0 ? replica_ : levels();
+    const int L = replica_ >= 0 ? replica_ : levels(); // the merged levels (Blocking::merged_levels)
     if (L < 3) return false;
     return ratio(L - 1) <= (1.0 + tolerance) * ratio(L - 2);
 }

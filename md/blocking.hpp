@@ -37,6 +37,8 @@ public:
     int levels() const { return static_cast<int>(first_.size()); }
     // The index of the replica level, or -1 if there is none.
     int replica_level() const { return replica_level_; }
+    // The levels of merged blocks (the replica level, which comes last, left out).
+    int merged_levels() const { return replica_level_ >= 0 ? replica_level_ : levels(); }
     int groups(int level) const { return static_cast<int>(first_[static_cast<std::size_t>(level)].size()) - 1; }
     // Group g of `level` covers stored blocks [begin(level, g), begin(level, g + 1)).
     int begin(int level, int g) const {

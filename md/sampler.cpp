@@ -145,7 +145,7 @@ void Sampler::fill(Profile& out) const {
     const int K = bl.replica_level() >= 0 ? bl.groups(bl.replica_level()) : 1;
     if (K > 1) out.stats["md_error_between_replicas_nu"] = e_nu.pool.between_replicas();
     std::string note;
-    if (bl.replica_level() < 0 ? bl.levels() < 3 : bl.replica_level() < 3)
+    if (bl.merged_levels() < 3)
         note = fmt::format("{} blocks per run are too few for the blocking analysis (it needs 32)", B / K);
     else if (!e_nu.pool.plateau())
         note = fmt::format("the nu error bars still grow at the longest blocks of a run ({})", e_nu.pool.describe(bl));

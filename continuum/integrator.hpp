@@ -29,6 +29,7 @@ struct IntegratorSetup {
     // component instead of mixing densities and energies). Set by solve(); 1 if left alone.
     double velocity_scale = 1.0;
     double cfl = 0.4;          // explicit only
+    int max_order = 5;         // sundials only: highest BDF order
     double dt_max = 0;         // largest step (0 = unlimited)
     double dt_min = 0;         // a step below this is an unrecoverable failure
 };

@@ -78,6 +78,13 @@ public:
         // BDF orders above 2 are not A-stable; the shock's weakly damped acoustic modes sit near the
         // imaginary axis, where CVODE's stability-limit detection lowers the order when needed.
         check(CVodeSetStabLimDet(mem_, SUNTRUE), "CVodeSetStabLimDet");
+        // A lower cap (continuum.max_order) trades step size for robustness: at order 2 the frictionless
+        // scene's time error at rtol 1e-3 falls (E_nu 1.02 -> 0.88 % on 120 stretched cells, fewer
+        // Jacobians); the frictional one gets slightly worse (README).
+        if (s.max_order < 1 || s.max_order > 5)
+            throw std::invalid_argument(fmt::format("sundials integrator: max_order = {} must be 1 to 5", s.max_order));
+        check(CVodeSetMaxOrd(mem_, s.max_order), "CVodeSetMaxOrd");
+        max_order_ = s.max_order;
         // The thermal energy (3/2) n T > 0 (and (3/2) n Theta >= 0) as component bounds: CVODE
         // shortens a step whose result would violate them. n > 0 is NOT given to CVODE as a
         // constraint: CVODE accepts a step with a small violation after moving the offending
@@ -113,10 +120,10 @@ public:
     ~CvodeBdf() override { release(); }
 
     std::string description() const override {
-        return fmt::format("sundials: CVODE BDF (orders 1-5, stability-limit detection) in (n, n w, 3/2 n T) with "
+        return fmt::format("sundials: CVODE BDF (orders 1-{}, stability-limit detection) in (n, n w, 3/2 n T) with "
                            "positivity constraints and mass projection, Newton with banded LU "
                            "(compiled band LU, half bandwidth {}), banded difference-quotient Jacobian",
-                           sd_.half_bandwidth());
+                           max_order_, sd_.half_bandwidth());
     }
 
     void step() override {
@@ -315,6 +322,7 @@ private:
     SUNContext ctx_ = nullptr;
     N_Vector y_ = nullptr, out_ = nullptr, constraints_ = nullptr, atolv_ = nullptr;
     double mass0_ = 0, rtol_ = 0, atol_ = 0;
+    int max_order_ = 5;
     SUNMatrix A_ = nullptr;
     SUNLinearSolver LS_ = nullptr;
     void* mem_ = nullptr;

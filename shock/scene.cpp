@@ -143,6 +143,7 @@ const std::vector<KeySpec>& schema() {
             double x; return finite_num(n, x) && x > 0 && x <= 0.1; });
         add("continuum.density_floor", Kind::number, false, "a number in (0, 0.01]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 0.01; });
+        add("continuum.max_order", Kind::integer, false, "an integer from 1 to 5", int_in(1, 5));
         add("continuum.cfl", Kind::number, false, "a number in (0, 1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 1; });
         return v;
@@ -409,10 +410,10 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     c.friction = get_str(kv, "continuum.friction", s.grain_grain.frictionless() ? "none" : "effective-restitution");
     c.plate_bc = get_str(kv, "continuum.plate_bc", "adiabatic");
     c.integrator = get_str(kv, "continuum.integrator", "sundials");
-    c.limiter = get_str(kv, "continuum.limiter", "minmod");
+    c.limiter = get_str(kv, "continuum.limiter", "vanleer");
     c.cells = static_cast<int>(get_int(kv, "continuum.cells", 400));
     c.lid_height = get_num(kv, "continuum.lid_height", std::max(60.0, sm.z_max));
-    c.grid = get_str(kv, "continuum.grid", "uniform");
+    c.grid = get_str(kv, "continuum.grid", "stretched");
     c.fine_height = get_num(kv, "continuum.fine_height", 0.0);
     c.stretch = get_num(kv, "continuum.stretch", 4.0);
     if (c.fine_height >= c.lid_height)
@@ -422,6 +423,10 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     c.atol = get_num(kv, "continuum.atol", 1e-8);
     c.density_floor = get_num(kv, "continuum.density_floor", 1e-6);
     c.cfl = get_num(kv, "continuum.cfl", 0.4);
+    c.max_order = static_cast<int>(get_int(kv, "continuum.max_order", 5));
+    if (kv.count("continuum.max_order") && c.integrator != "sundials")
+        errors.push_back(fmt::format("{}: continuum.max_order applies to the sundials integrator only (continuum.integrator "
+                                     "= \"{}\")", origin, c.integrator));
     // The settled slab (volume fraction at most nu_max = 0.65) must fit under the lid with room to fly.
     if (c.lid_height < 2.0 * H / 0.65)
         errors.push_back(fmt::format("{}: continuum.lid_height = {}: must be at least 2 H / 0.65 = {:.4g} so the layer "
@@ -506,6 +511,7 @@ std::string effective_toml(const Scene& s) {
                      q(c.closure), q(c.restitution), q(c.friction), q(c.plate_bc), q(c.integrator), q(c.limiter),
                      c.cells, num(c.lid_height), q(c.grid), num(c.fine_height), num(c.stretch), num(c.rtol), num(c.atol),
                      num(c.density_floor), num(c.cfl));
+    if (c.integrator == "sundials") t += fmt::format("max_order = {}\n", c.max_order);
     if (s.sidewalls != Sidewalls::none)
         t += "# note: the 1D continuum ignores box.sidewalls (horizontally uniform model)\n";
     return t;

@@ -70,9 +70,9 @@ struct ContinuumSettings {
     std::string friction = "none";           // "none", "effective-restitution", "two-temperature"
     std::string plate_bc = "adiabatic";      // "adiabatic", "inelastic"
     std::string integrator = "sundials";     // "sundials", "petsc", "explicit"
-    std::string limiter = "minmod";          // "minmod", "mc", "vanleer"
+    std::string limiter = "vanleer";         // "vanleer", "minmod", "mc"
     int cells = 400;                         // finite volumes between wall and lid
-    std::string grid = "uniform";            // "uniform", "stretched" (fine cells up to fine_height, then growing)
+    std::string grid = "stretched";          // "stretched" (fine cells up to fine_height, then growing), "uniform"
     double fine_height = 0;                  // stretched: top of the fine region above the wall; 0 = from the scene
     double stretch = 4;                      // stretched: top cell width over fine cell width (> 1)
     double lid_height = 0;                   // lid above the wall; default max(60, z_max)
@@ -80,6 +80,7 @@ struct ContinuumSettings {
     double atol = 1e-8;
     double density_floor = 1e-6;             // volume-fraction floor of the vacuum above the layer
     double cfl = 0.4;                        // step limit factor of the explicit reference integrator
+    int max_order = 5;                       // sundials: highest BDF order CVODE may use (1-5)
 };
 
 struct Scene {

@@ -130,10 +130,11 @@ TEST(Grid, InelasticBallFlightHeight) {
 }
 
 TEST(Grid, SceneKeysChooseTheGrid) {
-    const Scene u = load_scene("shock-frictionless");
+    const Scene u = load_scene("shock-frictionless", {{"continuum.grid", "uniform"}});
     EXPECT_EQ(u.continuum.grid, "uniform");
     EXPECT_TRUE(scheme_setup(u).faces.empty());
-    const Scene s = load_scene("shock-frictionless", {{"continuum.grid", "stretched"}, {"continuum.cells", "120"}});
+    EXPECT_EQ(load_scene("shock-frictionless").continuum.grid, "stretched"); // the default
+    const Scene s = load_scene("shock-frictionless", {{"continuum.cells", "120"}});
     EXPECT_EQ(s.continuum.fine_height, 0.0); // derived
     EXPECT_NEAR(default_fine_height(s), 19.70 + 2.0 * s.depth(), 0.1);
     const SchemeSetup ss = scheme_setup(s);

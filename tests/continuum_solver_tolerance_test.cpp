@@ -30,4 +30,19 @@ TEST(ContinuumTolerance, LooseToleranceKeepsMassExact) {
     }
 }
 
+TEST(ContinuumTolerance, MaxOrderCapsTheBdfOrder) {
+    // Order 1 (backward Euler) needs more steps than the default cap of 5 for the same tolerance,
+    // and the stored description says which cap was used.
+    auto steps = [](const char* order) {
+        const Scene s = load_scene("shock-frictionless", {{"continuum.cells", "100"}, {"continuum.rtol", "1e-3"},
+                                                          {"continuum.atol", "1e-5"}, {"continuum.max_order", order},
+                                                          {"sampling.transient_cycles", "1"}, {"sampling.cycles", "1"},
+                                                          {"sampling.phases", "4"}});
+        const Profile p = continuum::solve(s, RunControl{});
+        EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+        return p.stats.at("solver_steps");
+    };
+    EXPECT_GT(steps("1"), 1.5 * steps("5"));
+}
+
 } // namespace

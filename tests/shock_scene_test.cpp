@@ -128,6 +128,9 @@ TEST(Scene, DefaultsAreFilledIn) {
     EXPECT_EQ(s.continuum.closure, "bougie");
     EXPECT_EQ(s.continuum.friction, "effective-restitution"); // grains are frictional
     EXPECT_GE(s.continuum.lid_height, 60.0);
+    EXPECT_EQ(s.continuum.grid, "stretched");
+    EXPECT_EQ(s.continuum.limiter, "vanleer");
+    EXPECT_EQ(s.continuum.max_order, 5);
     EXPECT_EQ(s.source, kBase);
 }
 
@@ -238,6 +241,10 @@ TEST(Scene, NotTomlIsOneClearError) {
 TEST(Scene, CrossKeyRules) {
     expect_error(kBase + "blocks = 5\n", {"md.blocks = 5", "at most sampling.cycles = 4"});
     expect_error(kBase + "[continuum]\nlid_height = 5.0\n", {"continuum.lid_height = 5", "at least"});
+    expect_error(kBase + "[continuum]\nmax_order = 6\n", {"continuum.max_order = 6", "from 1 to 5"});
+    expect_error(kBase + "[continuum]\nintegrator = \"petsc\"\nmax_order = 2\n",
+                 {"continuum.max_order", "sundials integrator only", "petsc"});
+    EXPECT_EQ(parse_scene(kBase + "[continuum]\nmax_order = 2\n", "t").continuum.max_order, 2);
     // A sampled range that ends below the plate's top (+ one diameter) would hold no grain at that phase.
     const Scene ok = parse_scene(kBase, "test.toml");
     const double top = 2.0 * ok.drive.amplitude + 1.0;

@@ -149,7 +149,9 @@ std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows) {
     return s;
 }
 
-std::vector<StressResult> stress_continuum(const StressOptions& o) {
+namespace {
+
+std::vector<std::pair<std::string, Overrides>> stress_cases() {
     std::vector<std::pair<std::string, Overrides>> cases;
     for (double g : {1.2, 2.0, 3.0, 5.0, 8.0}) cases.push_back({fmt::format("gamma={}", g), {{"drive.gamma", num(g)}}});
     for (double f : {0.15, 0.3, 0.6, 1.0}) cases.push_back({fmt::format("fstar={}", f), {{"drive.fstar", num(f)}}});
@@ -166,7 +168,26 @@ std::vector<StressResult> stress_continuum(const StressOptions& o) {
                                                       {"grain_wall.e0", "0.99"}, {"drive.fstar", "0.15"}}});
     cases.push_back({"frictional,two-temperature", {{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"}}});
     cases.push_back({"inelastic plate", {{"continuum.plate_bc", "inelastic"}}});
+    return cases;
+}
 
+} // namespace
+
+std::vector<std::string> StressOptions::case_names() {
+    std::vector<std::string> names;
+    for (const auto& c : stress_cases()) names.push_back(c.first);
+    return names;
+}
+
+std::vector<StressResult> stress_continuum(const StressOptions& o) {
+    std::vector<std::pair<std::string, Overrides>> cases = stress_cases();
+    if (!o.cases.empty()) {
+        const std::vector<std::string> all = StressOptions::case_names();
+        for (const auto& c : o.cases)
+            if (std::find(all.begin(), all.end(), c) == all.end())
+                throw std::invalid_argument(fmt::format("continuum stress: unknown case '{}'", c));
+        std::erase_if(cases, [&](const auto& c) { return std::find(o.cases.begin(), o.cases.end(), c.first) == o.cases.end(); });
+    }
     std::vector<StressResult> out;
     for (auto& [name, ov0] : cases) {
         std::string scene = "shock-frictionless";

@@ -68,11 +68,14 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& opti
 std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows);
 
 // Robustness sweep: Gamma, f*, e0, depth H and grid varied one at a time around the frictionless
-// default scene (plus a few combined extremes); each case runs a few cycles with the given backend and
-// passes if the run completes with no NaN, n > 0, T > 0, nu < nu_max and mass exact at every step.
+// default scene (plus a few combined extremes); each case runs transient_cycles + cycles cycles (the
+// command: 200) with the given backend and passes if the run completes with no NaN, n > 0, T > 0,
+// nu < nu_max and mass exact at every step. A failed run's message names the phase, cell and state.
 struct StressOptions {
     std::string integrator = "sundials";
     int transient_cycles = 1, cycles = 1;
+    std::vector<std::string> cases; // names to run (e.g. "gamma=8"); empty: all. Unknown names throw.
+    static std::vector<std::string> case_names();
     std::function<void(const std::string&)> log;
 };
 

@@ -220,11 +220,19 @@ private:
         }
         std::vector<unsigned char>& changed = self->changed_;
         changed.assign(static_cast<std::size_t>(M), 0);
+        // The increment of unknown j. A density within a relative sqrt(eps) of the jamming density (a
+        // cold bed pressed onto the plate gets there: nu_max - nu ~ 1e-8 nu_max in the frictional
+        // scene's first cycle) is perturbed downwards: upwards the perturbed state would be inadmissible,
+        // every Jacobian would fail and CVODE would shrink the step to its minimum and stop.
+        auto increment = [&](sunindextype j, int k) {
+            const double inc = std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+            return (k == 0 && !(volume_fraction(yd[j] + inc) < nu_max)) ? -inc : inc;
+        };
         for (int c0 = 0; c0 < std::min(period, M); ++c0)
             for (int k = 0; k < d; ++k) {
                 for (int cell = c0; cell < M; cell += period) {
                     const sunindextype j = static_cast<sunindextype>(cell) * d + k;
-                    yt[j] += std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+                    yt[j] += increment(j, k);
                     changed[cell] = 1;
                 }
                 ++self->jac_rhs_evals_;
@@ -239,7 +247,7 @@ private:
                 for (int cell = c0; cell < M; cell += period) {
                     const sunindextype j = static_cast<sunindextype>(cell) * d + k;
                     yt[j] = yd[j];
-                    const double inv = 1.0 / std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
+                    const double inv = 1.0 / increment(j, k);
                     double* col = SM_COLUMN_B(J, j);
                     // Rows of the cells within the stencil (inside the band: |i - j| <= (sw + 1) d - 1).
                     const sunindextype i0 = std::max<sunindextype>(0, static_cast<sunindextype>(cell - sw) * d);

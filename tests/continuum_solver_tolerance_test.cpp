@@ -45,4 +45,19 @@ TEST(ContinuumTolerance, MaxOrderCapsTheBdfOrder) {
     EXPECT_GT(steps("1"), 1.5 * steps("5"));
 }
 
+TEST(ContinuumTolerance, ColdBedNearJammingKeepsItsJacobian) {
+    // In the frictional scene's first cycle the cold bed is pressed onto the plate until the wall cell
+    // is within a relative 1.4e-8 of nu_max, below the Jacobian's relative increment sqrt(eps) = 1.5e-8:
+    // an upward difference quotient was inadmissible, every Jacobian failed, and CVODE stopped at its
+    // minimum step (t = 2.5065, 300 stretched cells). The increment now points down there.
+    const Scene s = load_scene("shock-frictional", {{"continuum.cells", "300"}, {"continuum.rtol", "1e-3"},
+                                                    {"continuum.atol", "1e-5"}, {"sampling.transient_cycles", "1"},
+                                                    {"sampling.cycles", "1"}, {"sampling.phases", "4"}});
+    Profile p;
+    ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
+    EXPECT_LT(p.stats.at("max_volume_fraction"), 0.65);
+    EXPECT_GT(p.stats.at("max_volume_fraction"), 0.6499); // the bed did get that close
+    EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+}
+
 } // namespace

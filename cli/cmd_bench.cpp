@@ -52,7 +52,8 @@ Runner add_bench_command(CLI::App& app) {
         ->delimiter(',');
     cmd->add_option("--transient", *transient, "md-error, accuracy: transient cycles per MD run (default: the scene's; --quick 2); "
                                                "continuum-stress: cycles before the sampled one (default 199; --quick 1)");
-    cmd->add_option("--json", *json_path, "accuracy, all: also write the accuracy results (MD runs, continuum rows, the "
+    cmd->add_option("--json", *json_path, "continuum: also write the rows (for validation/report/plot_pareto.py); accuracy, all: "
+                                          "also write the accuracy results (MD runs, continuum rows, the "
                                           "equal-accuracy table) to this JSON file");
     cmd->add_flag("--force", *force, "Replace an existing --json file");
     cmd->add_option("--cells", *c_cells, "continuum: the ladder's grids (default 100 200 400 800 1600 3200)")->delimiter(',');
@@ -68,7 +69,17 @@ Runner add_bench_command(CLI::App& app) {
             c_ref_cells, c_ref_dir]() -> int {
         auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
         const bool acc = *what == "accuracy" || *what == "all";
-        if (!json_path->empty() && !acc) throw InputError("bench: --json is written by 'accuracy' and 'all' only");
+        if (!json_path->empty() && !acc && *what != "continuum")
+            throw InputError("bench: --json is written by 'continuum', 'accuracy' and 'all' only");
+        auto write_json = [&](const auto& doc, const char* what_results) {
+            AtomicOutput out(*json_path, *force);
+            std::ofstream f(out.temp_path());
+            f << doc.dump(1) << '\n';
+            f.close();
+            if (!f) throw std::runtime_error(fmt::format("cannot write {}", *json_path));
+            out.commit();
+            fmt::print("{} results: {}\n", what_results, *json_path);
+        };
         if (!json_path->empty()) check_output_path(*json_path, *force); // before hours of benchmarks, not after
         if (!sets->empty() && *what != "md-error" && *what != "continuum")
             throw InputError("bench: --set applies to md-error and continuum only (the continuum ladder of 'accuracy' runs "
@@ -119,8 +130,10 @@ Runner add_bench_command(CLI::App& app) {
         }
         std::vector<validation::ContinuumBenchRow> continuum_rows;
         if (*what == "continuum" || *what == "all") {
-            continuum_rows = validation::bench_continuum(continuum_options());
+            const validation::ContinuumBenchOptions co = continuum_options();
+            continuum_rows = validation::bench_continuum(co);
             fmt::print("{}\n", validation::format_bench_continuum(continuum_rows));
+            if (*what == "continuum" && !json_path->empty()) write_json(validation::continuum_bench_json(continuum_rows, co), "continuum");
         }
         if (*what == "md-error") {
             fmt::print("{}", validation::format_bench_md_error(validation::bench_md_error(mo)));
@@ -142,15 +155,7 @@ Runner add_bench_command(CLI::App& app) {
             fmt::print("{}", validation::format_bench_md_error(r.md));
             if (*what == "accuracy") fmt::print("{}\n", validation::format_bench_continuum(r.continuum));
             fmt::print("{}\n", validation::format_equal_accuracy(r.table));
-            if (!json_path->empty()) {
-                AtomicOutput out(*json_path, *force);
-                std::ofstream f(out.temp_path());
-                f << validation::accuracy_json(r).dump(1) << '\n';
-                f.close();
-                if (!f) throw std::runtime_error(fmt::format("cannot write {}", *json_path));
-                out.commit();
-                fmt::print("accuracy results: {}\n", *json_path);
-            }
+            if (!json_path->empty()) write_json(validation::accuracy_json(r), "accuracy");
         }
         if (*what == "md-stress") {
             validation::MdStressOptions o;

@@ -38,7 +38,7 @@ TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
     EXPECT_NE(r.out.find("must increase"), std::string::npos) << r.out;
     r = run("bench md-error --cycles 2,4");
     EXPECT_EQ(r.code, 2) << r.out;
-    r = run("bench continuum --json x.json");
+    r = run("bench md --json x.json");
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("--json"), std::string::npos) << r.out;
     r = run(std::string("bench accuracy ") + small_layer);
@@ -76,6 +76,42 @@ TEST(CliBench, QuickAccuracyWritesTheEqualAccuracyTableAsJson) {
     // The file is not replaced without --force.
     const Result again = run("bench accuracy --quick --case shock-frictionless --json " + json.string());
     EXPECT_EQ(again.code, 2) << again.out;
+}
+
+TEST(CliBench, QuickContinuumWritesItsRowsAndTheParetoFigure) {
+    const fs::path dir = granshock::testing::scratch_dir("granshock_cli_bench_continuum");
+    fs::create_directories(dir);
+    const fs::path json = dir / "continuum.json", png = dir / "pareto.png";
+    const Result r = run("bench continuum --quick --case shock-frictionless --backend sundials,explicit "
+                         "--set continuum.grid=uniform --json " + json.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    std::ifstream in(json);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["format"], "granshock-bench-continuum");
+    ASSERT_EQ(j["overrides"].size(), 1u);
+    EXPECT_EQ(j["overrides"][0], "continuum.grid=uniform");
+    EXPECT_EQ(j["reference"]["cells"], 400); // --quick
+    ASSERT_EQ(j["rows"].size(), 5u);          // the reference, then 100 and 200 cells with each backend
+    EXPECT_EQ(j["rows"][0]["note"], "reference");
+    for (std::size_t k = 1; k < j["rows"].size(); ++k) {
+        const auto& row = j["rows"][k];
+        EXPECT_GT(row["E_nu"].get<double>(), 0.0);
+        EXPECT_LT(row["E_nu"].get<double>(), 0.5);
+        EXPECT_GT(row["cpu_per_cycle"].get<double>(), 0.0);
+        EXPECT_GT(row["steps"].get<double>(), 0.0);
+    }
+    // The figure of the README is drawn from such files.
+    const Result plot = granshock::testing::run_command("/usr/bin/python3 " GRANSHOCK_SOURCE_DIR
+                                                        "/validation/report/plot_pareto.py " + png.string() + " " + json.string());
+    ASSERT_EQ(plot.code, 0) << plot.out;
+    EXPECT_GT(fs::file_size(png), 10000u);
+    // Not a benchmark file: a clear error.
+    std::ofstream(dir / "other.json") << "{\"format\": \"something-else\"}";
+    const Result bad = granshock::testing::run_command("/usr/bin/python3 " GRANSHOCK_SOURCE_DIR
+                                                       "/validation/report/plot_pareto.py " + png.string() + " " +
+                                                       (dir / "other.json").string());
+    EXPECT_NE(bad.code, 0);
+    EXPECT_NE(bad.out.find("not a `granshock bench continuum --json` file"), std::string::npos) << bad.out;
 }
 
 } // namespace

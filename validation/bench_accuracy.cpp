@@ -401,10 +401,7 @@ json accuracy_json(const AccuracyResult& r) {
     }
     doc["md"] = md;
     json c = json::array();
-    for (const auto& x : r.continuum)
-        c.push_back(json{{"scene", x.scene}, {"integrator", x.integrator}, {"cells", x.cells}, {"rtol", num(x.rtol)},
-                         {"cpu_per_cycle", num(x.cpu_per_cycle)}, {"wall_per_cycle", num(x.wall_per_cycle)},
-                         {"E_nu", num(x.E_nu)}, {"E_T", num(x.E_T)}, {"note", x.note}});
+    for (const auto& x : r.continuum) c.push_back(continuum_row_json(x));
     doc["continuum"] = c;
     json t = json::array();
     for (const auto& x : r.table)

@@ -179,6 +179,40 @@ std::vector<std::string> StressOptions::case_names() {
     return names;
 }
 
+nlohmann::ordered_json continuum_row_json(const ContinuumBenchRow& x) {
+    using json = nlohmann::ordered_json;
+    auto val = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    return json{{"scene", x.scene},          {"integrator", x.integrator},       {"limiter", x.limiter},
+                {"cells", x.cells},          {"rtol", val(x.rtol)},              {"cpu_per_cycle", val(x.cpu_per_cycle)},
+                {"wall_per_cycle", val(x.wall_per_cycle)}, {"E_nu", val(x.E_nu)}, {"E_T", val(x.E_T)},
+                {"steps", val(x.steps)},     {"rhs_evals", val(x.rhs_evals)},   {"jac_evals", val(x.jac_evals)},
+                {"note", x.note}};
+}
+
+nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>& rows, const ContinuumBenchOptions& o) {
+    using json = nlohmann::ordered_json;
+    json doc;
+    doc["format"] = "granshock-bench-continuum";
+    doc["format_version"] = 1;
+    json ov = json::array();
+    for (const auto& [k, v] : o.overrides) ov.push_back(k + "=" + v);
+    doc["overrides"] = ov;
+    // The ladder's effective scheme (the defaults the overrides leave alone), so a plot can name it.
+    if (!o.scenes.empty()) {
+        const Scene s = load_scene(o.scenes.front(), o.overrides);
+        doc["grid"] = s.continuum.grid;
+        doc["max_order"] = s.continuum.max_order;
+    }
+    doc["reference"] = json{{"integrator", "sundials"}, {"cells", o.reference_cells}, {"rtol", o.reference_rtol},
+                            {"limiter", o.reference_limiter}, {"grid", "uniform"}};
+    doc["transient_cycles"] = o.transient_cycles;
+    doc["cycles"] = o.cycles;
+    json r = json::array();
+    for (const auto& x : rows) r.push_back(continuum_row_json(x));
+    doc["rows"] = r;
+    return doc;
+}
+
 std::vector<StressResult> stress_continuum(const StressOptions& o) {
     std::vector<std::pair<std::string, Overrides>> cases = stress_cases();
     if (!o.cases.empty()) {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "shock/profile.hpp"
 
 namespace granshock::validation {
@@ -66,6 +68,11 @@ std::pair<double, double> profile_errors(const Profile& a, const Profile& b);
 
 std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& options);
 std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows);
+// One row as JSON (every field; non-finite numbers as null), shared by every benchmark file.
+nlohmann::ordered_json continuum_row_json(const ContinuumBenchRow& row);
+// `bench continuum --json`: the rows with the ladder's scene overrides and the reference's definition,
+// the input of validation/report/plot_pareto.py.
+nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>& rows, const ContinuumBenchOptions& options);
 
 // Robustness sweep: Gamma, f*, e0, depth H and grid varied one at a time around the frictionless
 // default scene (plus a few combined extremes); each case runs transient_cycles + cycles cycles (the

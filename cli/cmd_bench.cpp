@@ -60,7 +60,7 @@ Runner add_bench_command(CLI::App& app) {
     cmd->add_option("--rtol", *c_rtols, "continuum: the implicit backends' tolerances (default 1e-3 1e-4 1e-5)")->delimiter(',');
     cmd->add_option("--backend", *c_backends, "continuum: integrators of the ladder (default sundials petsc explicit)")
         ->delimiter(',');
-    cmd->add_option("--limiter", *c_limiters, "continuum: slope limiters of the ladder (default minmod)")->delimiter(',');
+    cmd->add_option("--limiter", *c_limiters, "continuum: slope limiters of the ladder (default vanleer, the scenes' default)")->delimiter(',');
     cmd->add_option("--reference-cells", *c_ref_cells, "continuum: cells of the (uniform, sundials rtol 1e-7) reference "
                                                        "(default 3200)");
     cmd->add_option("--reference-dir", *c_ref_dir, "continuum: read the reference profiles from this directory if there, "

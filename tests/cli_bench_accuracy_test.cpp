@@ -82,8 +82,9 @@ TEST(CliBench, QuickContinuumWritesItsRowsAndTheParetoFigure) {
     const fs::path dir = granshock::testing::scratch_dir("granshock_cli_bench_continuum");
     fs::create_directories(dir);
     const fs::path json = dir / "continuum.json", png = dir / "pareto.png";
+    const fs::path refs = dir / "refs";
     const Result r = run("bench continuum --quick --case shock-frictionless --backend sundials,explicit "
-                         "--set continuum.grid=uniform --json " + json.string());
+                         "--set continuum.grid=uniform --reference-dir " + refs.string() + " --json " + json.string());
     ASSERT_EQ(r.code, 0) << r.out;
     std::ifstream in(json);
     const nlohmann::json j = nlohmann::json::parse(in);
@@ -100,6 +101,11 @@ TEST(CliBench, QuickContinuumWritesItsRowsAndTheParetoFigure) {
         EXPECT_GT(row["cpu_per_cycle"].get<double>(), 0.0);
         EXPECT_GT(row["steps"].get<double>(), 0.0);
     }
+    // The stored reference is the fine uniform solution whatever the default grid (stretched).
+    ASSERT_EQ(std::distance(fs::directory_iterator(refs), fs::directory_iterator()), 1);
+    const Result scene = run("scene " + fs::directory_iterator(refs)->path().string());
+    EXPECT_NE(scene.out.find("grid = \"uniform\""), std::string::npos) << scene.out;
+    EXPECT_NE(scene.out.find("limiter = \"minmod\""), std::string::npos) << scene.out;
     // The figure of the README is drawn from such files.
     const Result plot = granshock::testing::run_command("/usr/bin/python3 " GRANSHOCK_SOURCE_DIR
                                                         "/validation/report/plot_pareto.py " + png.string() + " " + json.string());

@@ -51,10 +51,14 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
     auto log = [&](const std::string& s) { if (o.log) o.log(s); };
     for (const std::string& scene : o.scenes) {
         log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
-        const Overrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
+        // The reference is the fine UNIFORM solution whatever the scheme's default grid, so every variant
+        // (and every stored reference file) is measured against the same thing.
+        Overrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
+        ref_ov.push_back({"continuum.grid", "uniform"});
         Profile ref;
         std::string ref_path;
         if (!o.reference_dir.empty()) {
+            std::filesystem::create_directories(o.reference_dir); // the first benchmark fills it
             auto val = [&](const std::string& k) {
                 for (const auto& kv : ref_ov)
                     if (kv.first == k) return kv.second;

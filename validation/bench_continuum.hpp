@@ -23,10 +23,10 @@ struct ContinuumBenchOptions {
     std::vector<std::string> integrators = {"sundials", "petsc", "explicit"};
     std::vector<int> cells = {100, 200, 400, 800, 1600, 3200};
     std::vector<double> rtols = {1e-3, 1e-4, 1e-5}; // implicit backends; explicit runs once per grid
-    // Slope limiters ([continuum] limiter) of the ladder runs; "vanleer" reaches a given E_nu on fewer
-    // cells than "minmod" (measured in the issue-4 report). The reference uses reference_limiter.
+    // Slope limiters ([continuum] limiter) of the ladder runs, by default the scenes' default ("vanleer",
+    // which reaches a given E_nu on fewer cells than "minmod": README). The reference uses reference_limiter.
     // (Callers that key rows by integrator and rtol only, e.g. bench_accuracy, should keep one limiter.)
-    std::vector<std::string> limiters = {"minmod"};
+    std::vector<std::string> limiters = {"vanleer"};
     std::string reference_limiter = "minmod";
     int reference_cells = 3200;                     // reference: sundials at rtol 1e-7 on this grid
     double reference_rtol = 1e-7;

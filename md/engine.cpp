@@ -253,11 +253,16 @@ void Engine<F>::predict(int i) {
         if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (iz + 1) * cz_), EventType::cross_zhi);
         else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, iz * cz_), EventType::cross_zlo);
     } else {
+        // A grain that reaches the upper face first needs no time for the lower one: it must pass its
+        // apex and fall back through its own height to get there, which takes more than twice as long
+        // (far beyond round-off), so that time could never be taken.
+        double up = inf;
         if (iz < nz_ - 1 && p.v.z > 0) {
             const double level = (iz + 1) * cz_;
-            take(p.r.z >= level ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, true), EventType::cross_zhi);
+            up = p.r.z >= level ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, true);
+            take(up, EventType::cross_zhi);
         }
-        if (iz > 0) {
+        if (iz > 0 && !(up < inf)) {
             const double level = iz * cz_;
             take((p.r.z <= level && p.v.z <= 0) ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, false), EventType::cross_zlo);
         }
@@ -437,18 +442,30 @@ void Engine<F>::predict(int i) {
 // to round-off, would find none: skipping it changes no result. It saves the root finder's
 // trigonometry for the grains of the bed that are not about to meet the plate; the plate's phase
 // is evaluated once per instant (a pair collision predicts two grains at one time).
+//
+// Most calls come at a new instant, and the trigonometry would dominate; so the phase of the last
+// instant it was evaluated at (t_c) is tried first: |cos(w now) - cos(w t_c)| and |sin(w now) -
+// sin(w t_c)| are at most w |now - t_c|, so h0 and h1 from t_c minus A w (w |now - t_c|) and A w^2
+// |now - t_c| are lower bounds of the true ones, the test's left sides grow with h0 and h1, and a
+// pass with them (against a margin raised by 1e-5 of itself, far above their rounding) is a pass
+// of the exact test. Only when that is inconclusive is the phase evaluated at now.
 template <bool F>
 bool Engine<F>::plate_out_of_reach(double z0, double vz0, double tmax) {
+    const double A = cfg_.amplitude, w = cfg_.omega;
+    const double M = g_ + A * w * w;
+    const double margin = 1e-9 * (1.0 + std::abs(z0) + 2.0 * A + (std::abs(vz0) + A * w) * tmax + M * tmax * tmax);
     if (now_ != plate_trig_time_) {
+        const double wd = w * std::abs(now_ - plate_trig_time_); // NaN before the first evaluation: no pass
+        const double h0 = z0 - 0.5 - A * (1.0 - plate_cos_) - A * wd;
+        const double h1 = vz0 - A * w * plate_sin_ - A * w * wd;
+        const double m = margin * (1.0 + 1e-5);
+        if (h0 > m && h0 + (h1 - 0.5 * M * tmax) * tmax > m) return true;
         plate_trig_time_ = now_;
         plate_cos_ = std::cos(cfg_.omega * now_);
         plate_sin_ = std::sin(cfg_.omega * now_);
     }
-    const double A = cfg_.amplitude, w = cfg_.omega;
-    const double M = g_ + A * w * w;
     const double h0 = z0 - 0.5 - A * (1.0 - plate_cos_);
     const double h1 = vz0 - A * w * plate_sin_;
-    const double margin = 1e-9 * (1.0 + std::abs(z0) + 2.0 * A + (std::abs(vz0) + A * w) * tmax + M * tmax * tmax);
     return h0 > margin && h0 + (h1 - 0.5 * M * tmax) * tmax > margin;
 }
 

@@ -242,6 +242,27 @@ TEST(ValidationBenchAccuracy, EqualAccuracyTableOnConstructedData) {
     EXPECT_EQ(t2[0].md_law, "direct");
     EXPECT_NEAR(t2[0].md_cycles, 400.0, 1e-9);
     EXPECT_NEAR(t2[0].md_cpu_seconds, (20 + 400) * 0.5, 1e-9);
+    // A direct error that does not fall (independent runs that disagree by a floor): no cycle count is
+    // extrapolated; targets below the floor are unreachable, those above every measured error need
+    // the fewest cycles measured.
+    MdErrorScene md3 = md;
+    md3.E_ref_fit.exponent = -0.06;
+    md3.E_ref_fit.exponent_err = 0.10;
+    md3.E_ref_fit.prefactor = 0.12;
+    md3.E_ref_fit.points = 4;
+    for (std::size_t k = 0; k < md3.rows.size(); ++k) {
+        md3.rows[k].reference = k + 1 == md3.rows.size();
+        md3.rows[k].E_nu_ref_inf = md3.rows[k].reference ? std::nan("") : 0.09 + 0.01 * double(k % 3);
+    }
+    const auto t3 = equal_accuracy(md3, rows, {0.2, 0.05}, 12);
+    EXPECT_EQ(t3[0].md_law, "direct, flat");
+    EXPECT_NEAR(t3[0].md_floor, 0.09, 1e-12);
+    EXPECT_EQ(t3[0].md_cycles, 5.0); // 20 % is above every measured error (at most 11 %): the fewest cycles
+    EXPECT_TRUE(std::isnan(t3[1].md_cycles)); // 5 % is below the 9 % floor
+    EXPECT_TRUE(std::isnan(t3[1].md_over_continuum));
+    EXPECT_NE(format_equal_accuracy(t3).find("more replicas, not more cycles"), std::string::npos);
+    // A falling direct error (md2: -0.5) has no floor.
+    EXPECT_TRUE(std::isnan(t2[0].md_floor));
     // No continuum series converging: not reached, and no ratio.
     std::vector<ContinuumBenchRow> flat;
     for (int c : {100, 200}) {

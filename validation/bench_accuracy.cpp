@@ -276,14 +276,29 @@ std::vector<EqualAccuracyRow> equal_accuracy(const MdErrorScene& md, const std::
         // blocks, which the error bars miss (the frictional scene's error bars fall short by 1.4-2.7x). The
         // error-bar law is the fallback when no direct fit exists.
         const bool direct = md.E_ref_fit.points >= 2 && md.E_ref_fit.exponent < 0 && md.E_ref_fit.prefactor > 0;
+        // A direct error that does not fall (exponent within two standard errors of zero, or above) has a
+        // floor: extrapolating its fitted law would give absurd cycle counts (the frictional scene's fit of
+        // -0.06 +- 0.10 asked for 4e6 cycles at 5 %).
+        const PowerLawFit& df = md.E_ref_fit;
+        const bool flat = df.points >= 3 && !(df.exponent + 2.0 * (std::isfinite(df.exponent_err) ? df.exponent_err : 0.0) < 0);
         const PowerLawFit& law = direct ? md.E_ref_fit : md.E_stat_fit;
         e.md_law = direct ? "direct" : "error bars";
-        try {
-            e.md_cycles = law.solve_for(t);
-            e.md_cpu_seconds = (md.transient + e.md_cycles) * md.cpu_per_cycle;
-            e.md_extrapolated = e.md_cycles < nmin || e.md_cycles > nmax;
-        } catch (const std::domain_error&) {
-            e.md_cycles = e.md_cpu_seconds = nan;
+        if (flat) {
+            double lo = HUGE_VAL, hi = 0;
+            for (const auto& r : md.rows)
+                if (!r.reference && std::isfinite(r.E_nu_ref_inf)) { lo = std::min(lo, r.E_nu_ref_inf); hi = std::max(hi, r.E_nu_ref_inf); }
+            e.md_law = "direct, flat";
+            e.md_floor = lo;
+            e.md_cycles = t >= hi ? nmin : nan;
+            e.md_cpu_seconds = std::isfinite(e.md_cycles) ? (md.transient + e.md_cycles) * md.cpu_per_cycle : nan;
+        } else {
+            try {
+                e.md_cycles = law.solve_for(t);
+                e.md_cpu_seconds = (md.transient + e.md_cycles) * md.cpu_per_cycle;
+                e.md_extrapolated = e.md_cycles < nmin || e.md_cycles > nmax;
+            } catch (const std::domain_error&) {
+                e.md_cycles = e.md_cpu_seconds = nan;
+            }
         }
         double best = HUGE_VAL;
         bool best_extrapolated = true;
@@ -319,7 +334,11 @@ std::string format_equal_accuracy(const std::vector<EqualAccuracyRow>& rows) {
                      "MD s/cycle", "MD total", "continuum", "cells", "ms/cycle", "total", "MD/cont", "notes");
     for (const auto& r : rows) {
         std::vector<std::string> notes;
-        if (r.md_law != "direct") notes.push_back("MD law from its error bars");
+        if (r.md_law == "error bars") notes.push_back("MD law from its error bars");
+        if (std::isfinite(r.md_floor))
+            notes.push_back(fmt::format("MD: the error against an independent run does not fall with cycles (runs differ by "
+                                        ">= {:.1f} %: seed-dependent states; more replicas, not more cycles)",
+                                        100 * r.md_floor));
         if (r.md_extrapolated) notes.push_back("MD cycles outside the measured range");
         if (r.continuum.extrapolated) notes.push_back("continuum extrapolated beyond its finest grid");
         if (r.continuum.coarsest) notes.push_back("continuum: the coarsest grid already meets it (upper bound)");
@@ -412,6 +431,7 @@ json accuracy_json(const AccuracyResult& r) {
                          {"md_cpu_seconds", num(x.md_cpu_seconds)},
                          {"md_extrapolated", x.md_extrapolated},
                          {"md_law", x.md_law},
+                         {"md_floor", num(x.md_floor)},
                          {"continuum_series", x.continuum_series},
                          {"continuum_reached", x.continuum.reached},
                          {"continuum_extrapolated", x.continuum.extrapolated},

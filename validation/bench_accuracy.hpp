@@ -24,6 +24,7 @@
 // cycles (the main job's transient + sampled cycles).
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -125,6 +126,12 @@ struct EqualAccuracyRow {
     double md_cycles = 0, md_cpu_seconds = 0, md_cpu_per_cycle = 0;
     bool md_extrapolated = false;      // n* outside the measured cycle range
     std::string md_law;                // "direct": md.E_ref_fit; "error bars": md.E_stat_fit (no direct fit)
+    // The direct error does not fall with cycles (its fitted exponent is not below zero by two standard
+    // errors): independent runs disagree by a floor the cycles do not lower - the frictional layer's
+    // seed-dependent bed states. md_floor is the smallest direct error measured; below it md_cycles is
+    // NaN (no number of cycles of one run reaches the target), at or above the largest it is the fewest
+    // cycles measured. NaN when the direct error falls.
+    double md_floor = std::numeric_limits<double>::quiet_NaN();
     // continuum: the cheapest series (backend, rtol) that reaches the target
     std::string continuum_series;      // e.g. "sundials rtol 1e-04"; empty if none reaches it
     GridCost continuum;

@@ -358,20 +358,16 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
                 s[kk] = std::clamp(limiter_(wl * dl, wr * dr), -lim, lim);
             }
         }
-    }
-    // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
-    // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
-    // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
-    // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
-    // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
-    // most grids). With the bound, every loss of a cell's thermal energy through its own face states
-    // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
-    // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
-    // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
-    for (int j = 1; j < nloc - 1; ++j) {
-        const double cap = 2.0 * csound_[j];
-        double& sw = slope_[static_cast<std::size_t>(j) * kPrim + 1];
-        sw = std::clamp(sw, -cap, cap);
+        // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
+        // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
+        // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
+        // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
+        // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
+        // most grids). With the bound, every loss of a cell's thermal energy through its own face states
+        // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
+        // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
+        // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
+        s[1] = std::clamp(s[1], -2.0 * csound_[j], 2.0 * csound_[j]);
     }
     // Wall and lid. The mirror ghosts encode the physical conditions of w (odd, w = 0) and of T and
     // Theta (even, adiabatic), but n and p have a real gradient at the wall under gravity (dp/dz = n g):

@@ -1,6 +1,7 @@
 // Accuracy against cost: the MD's statistical error against cycles, the equal-accuracy table, and the
 // main job's run-time-against-error points. See bench_accuracy.hpp for the definitions.
 #include "validation/bench_accuracy.hpp"
+#include "validation/json_number.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -26,7 +27,6 @@ namespace {
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 using json = nlohmann::ordered_json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 // Mean of the finite values (NaN if none).
 double finite_mean(const std::vector<double>& v) {
@@ -376,7 +376,7 @@ AccuracyResult bench_accuracy(const AccuracyOptions& o, const std::vector<Contin
 
 namespace {
 json fit_json(const PowerLawFit& f) {
-    return json{{"exponent", num(f.exponent)}, {"exponent_err", num(f.exponent_err)}, {"prefactor", num(f.prefactor)},
+    return json{{"exponent", json_number(f.exponent)}, {"exponent_err", json_number(f.exponent_err)}, {"prefactor", json_number(f.prefactor)},
                 {"points", f.points}};
 }
 } // namespace
@@ -401,8 +401,8 @@ json accuracy_json(const AccuracyResult& r) {
         j["friction"] = m.friction;
         j["grains"] = m.grains;
         j["transient_cycles"] = m.transient;
-        j["cpu_per_cycle"] = num(m.cpu_per_cycle);
-        j["wall_per_cycle"] = num(m.wall_per_cycle);
+        j["cpu_per_cycle"] = json_number(m.cpu_per_cycle);
+        j["wall_per_cycle"] = json_number(m.wall_per_cycle);
         j["fit_rse_nu"] = fit_json(m.rse_fit);
         j["fit_E_nu_stat"] = fit_json(m.E_stat_fit);
         j["fit_E_ref_inf"] = fit_json(m.E_ref_fit);
@@ -410,11 +410,11 @@ json accuracy_json(const AccuracyResult& r) {
         for (const auto& x : m.rows)
             rows.push_back(json{{"cycles", x.cycles},          {"blocks", x.blocks},
                                 {"seed", x.seed},              {"reference", x.reference},
-                                {"wall_seconds", num(x.wall_seconds)}, {"cpu_seconds", num(x.cpu_seconds)},
-                                {"rse_nu", num(x.stat.rse_nu)}, {"E_nu_stat", num(x.stat.E_nu)},
-                                {"E_T_stat", num(x.stat.E_T)}, {"E_nu_ref", num(x.E_nu_ref)},
-                                {"E_T_ref", num(x.E_T_ref)},   {"E_ref_inf", num(x.E_nu_ref_inf)},
-                                {"E_nu_predicted", num(x.E_nu_predicted)}});
+                                {"wall_seconds", json_number(x.wall_seconds)}, {"cpu_seconds", json_number(x.cpu_seconds)},
+                                {"rse_nu", json_number(x.stat.rse_nu)}, {"E_nu_stat", json_number(x.stat.E_nu)},
+                                {"E_T_stat", json_number(x.stat.E_T)}, {"E_nu_ref", json_number(x.E_nu_ref)},
+                                {"E_T_ref", json_number(x.E_T_ref)},   {"E_ref_inf", json_number(x.E_nu_ref_inf)},
+                                {"E_nu_predicted", json_number(x.E_nu_predicted)}});
         j["runs"] = rows;
         md.push_back(j);
     }
@@ -425,22 +425,22 @@ json accuracy_json(const AccuracyResult& r) {
     json t = json::array();
     for (const auto& x : r.table)
         t.push_back(json{{"scene", x.scene},
-                         {"target_E_nu", num(x.target)},
-                         {"md_cycles", num(x.md_cycles)},
-                         {"md_cpu_per_cycle", num(x.md_cpu_per_cycle)},
-                         {"md_cpu_seconds", num(x.md_cpu_seconds)},
+                         {"target_E_nu", json_number(x.target)},
+                         {"md_cycles", json_number(x.md_cycles)},
+                         {"md_cpu_per_cycle", json_number(x.md_cpu_per_cycle)},
+                         {"md_cpu_seconds", json_number(x.md_cpu_seconds)},
                          {"md_extrapolated", x.md_extrapolated},
                          {"md_law", x.md_law},
-                         {"md_floor", num(x.md_floor)},
+                         {"md_floor", json_number(x.md_floor)},
                          {"continuum_series", x.continuum_series},
                          {"continuum_reached", x.continuum.reached},
                          {"continuum_extrapolated", x.continuum.extrapolated},
                          {"continuum_coarsest", x.continuum.coarsest},
-                         {"continuum_cells", num(x.continuum.reached ? x.continuum.cells : nan)},
-                         {"continuum_cpu_per_cycle", num(x.continuum.reached ? x.continuum.cost : nan)},
-                         {"continuum_cycles", num(x.continuum_cycles)},
-                         {"continuum_cpu_seconds", num(x.continuum_cpu_seconds)},
-                         {"md_over_continuum", num(x.md_over_continuum)}});
+                         {"continuum_cells", json_number(x.continuum.reached ? x.continuum.cells : nan)},
+                         {"continuum_cpu_per_cycle", json_number(x.continuum.reached ? x.continuum.cost : nan)},
+                         {"continuum_cycles", json_number(x.continuum_cycles)},
+                         {"continuum_cpu_seconds", json_number(x.continuum_cpu_seconds)},
+                         {"md_over_continuum", json_number(x.md_over_continuum)}});
     doc["equal_accuracy"] = t;
     return doc;
 }
@@ -458,8 +458,8 @@ json main_job_benchmark(const std::vector<BenchmarkMdInput>& md, const std::vect
         const double C = s.sampling.cycles, Ct = s.sampling.transient_cycles;
         out.push_back(json{{"label", fmt::format("{} cycles", s.sampling.cycles)}, {"series", m.label}, {"engine", "md"},
                            {"friction_group", m.group}, {"kind", "run"}, {"cycles", s.sampling.cycles},
-                           {"wall_seconds", num(wall)}, {"E_nu", num(e.E_nu)}, {"E_T", num(e.E_T)},
-                           {"rse_nu", num(e.rse_nu)}});
+                           {"wall_seconds", json_number(wall)}, {"E_nu", json_number(e.E_nu)}, {"E_T", json_number(e.E_T)},
+                           {"rse_nu", json_number(e.rse_nu)}});
         // The law through the run: E ~ n^(-1/2), wall ~ transient + n cycles; from C/16 to 16 C cycles.
         const int K = 24;
         for (int k = 0; k <= K; ++k) {
@@ -467,8 +467,8 @@ json main_job_benchmark(const std::vector<BenchmarkMdInput>& md, const std::vect
             if (n < 1.0) continue;
             const double f = std::sqrt(C / n);
             out.push_back(json{{"label", ""}, {"series", m.label}, {"engine", "md"}, {"friction_group", m.group},
-                               {"kind", "law"}, {"cycles", n}, {"wall_seconds", num(wall * (Ct + n) / (Ct + C))},
-                               {"E_nu", num(e.E_nu * f)}, {"E_T", num(e.E_T * f)}});
+                               {"kind", "law"}, {"cycles", n}, {"wall_seconds", json_number(wall * (Ct + n) / (Ct + C))},
+                               {"E_nu", json_number(e.E_nu * f)}, {"E_T", json_number(e.E_T * f)}});
         }
     }
     for (const auto& c : continuum) {
@@ -494,7 +494,7 @@ json main_job_benchmark(const std::vector<BenchmarkMdInput>& md, const std::vect
             }
             out.push_back(json{{"label", fmt::format("{} cells", cells[i])}, {"series", c.label}, {"engine", "continuum"},
                                {"friction_group", c.group}, {"kind", i == ref ? "reference" : "run"}, {"cells", cells[i]},
-                               {"wall_seconds", num(wall)}, {"E_nu", num(enu)}, {"E_T", num(eT)}});
+                               {"wall_seconds", json_number(wall)}, {"E_nu", json_number(enu)}, {"E_T", json_number(eT)}});
         }
     }
     return out;

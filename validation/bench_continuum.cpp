@@ -1,5 +1,6 @@
 #include "validation/bench_continuum.hpp"
 
+#include "validation/json_number.hpp"
 #include "validation/metrics.hpp"
 
 #include <algorithm>
@@ -51,10 +52,10 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
     auto log = [&](const std::string& s) { if (o.log) o.log(s); };
     for (const std::string& scene : o.scenes) {
         log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
-        // The reference is the fine UNIFORM solution whatever the scheme's default grid, so every variant
-        // (and every stored reference file) is measured against the same thing.
+        // The reference's grid is set, not the scene's default (now stretched), so every variant and every
+        // stored reference file is measured against the same fine uniform solution.
         Overrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
-        ref_ov.push_back({"continuum.grid", "uniform"});
+        ref_ov.push_back({"continuum.grid", o.reference_grid});
         Profile ref;
         std::string ref_path;
         if (!o.reference_dir.empty()) {
@@ -185,7 +186,7 @@ std::vector<std::string> StressOptions::case_names() {
 
 nlohmann::ordered_json continuum_row_json(const ContinuumBenchRow& x) {
     using json = nlohmann::ordered_json;
-    auto val = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    const auto val = json_number;
     return json{{"scene", x.scene},          {"integrator", x.integrator},       {"limiter", x.limiter},
                 {"cells", x.cells},          {"rtol", val(x.rtol)},              {"cpu_per_cycle", val(x.cpu_per_cycle)},
                 {"wall_per_cycle", val(x.wall_per_cycle)}, {"E_nu", val(x.E_nu)}, {"E_T", val(x.E_T)},
@@ -208,7 +209,7 @@ nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>
         doc["max_order"] = s.continuum.max_order;
     }
     doc["reference"] = json{{"integrator", "sundials"}, {"cells", o.reference_cells}, {"rtol", o.reference_rtol},
-                            {"limiter", o.reference_limiter}, {"grid", "uniform"}};
+                            {"limiter", o.reference_limiter}, {"grid", o.reference_grid}};
     doc["transient_cycles"] = o.transient_cycles;
     doc["cycles"] = o.cycles;
     json r = json::array();
@@ -220,9 +221,8 @@ nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>
 std::vector<StressResult> stress_continuum(const StressOptions& o) {
     std::vector<std::pair<std::string, Overrides>> cases = stress_cases();
     if (!o.cases.empty()) {
-        const std::vector<std::string> all = StressOptions::case_names();
         for (const auto& c : o.cases)
-            if (std::find(all.begin(), all.end(), c) == all.end())
+            if (std::none_of(cases.begin(), cases.end(), [&](const auto& k) { return k.first == c; }))
                 throw std::invalid_argument(fmt::format("continuum stress: unknown case '{}'", c));
         std::erase_if(cases, [&](const auto& c) { return std::find(o.cases.begin(), o.cases.end(), c.first) == o.cases.end(); });
     }

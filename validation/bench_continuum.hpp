@@ -28,6 +28,7 @@ struct ContinuumBenchOptions {
     // (Callers that key rows by integrator and rtol only, e.g. bench_accuracy, should keep one limiter.)
     std::vector<std::string> limiters = {"vanleer"};
     std::string reference_limiter = "minmod";
+    std::string reference_grid = "uniform";         // whatever the scenes' default grid
     int reference_cells = 3200;                     // reference: sundials at rtol 1e-7 on this grid
     double reference_rtol = 1e-7;
     // Transient cycles before sampling: both default scenes need 16 to reach their limit cycle. The

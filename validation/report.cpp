@@ -1,6 +1,7 @@
 // The report: diagnostics and metrics of every input into metrics.json, then the page by the python
 // script. The C++ side computes every number; the script only draws and lays out what it reads.
 #include "validation/report.hpp"
+#include "validation/json_number.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -35,13 +36,12 @@ using json = nlohmann::ordered_json;
 namespace {
 
 // NaN and infinities become null: JSON has no such numbers, and the script reads null as NaN.
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 json nums(const std::vector<double>& v) {
     json a = json::array();
-    for (double x : v) a.push_back(num(x));
+    for (double x : v) a.push_back(json_number(x));
     return a;
 }
-json estimate(const shock::Estimate& e) { return json{{"value", num(e.value)}, {"err", num(e.err)}}; }
+json estimate(const shock::Estimate& e) { return json{{"value", json_number(e.value)}, {"err", json_number(e.err)}}; }
 
 struct Loaded {
     ReportInput in;
@@ -52,22 +52,22 @@ struct Loaded {
 
 json diagnostics_json(const shock::ShockDiagnostics& d, const Profile& p) {
     json j;
-    j["frequency"] = num(d.frequency);
+    j["frequency"] = json_number(d.frequency);
     j["error_method"] = d.error_method;
     j["front_definition"] = d.front_definition;
     json imp;
     imp["found"] = d.impact.found;
     imp["phase"] = estimate(d.impact_phase);
-    imp["pressure_max"] = num(d.impact.pressure_max);
-    imp["flight_begin"] = num(d.impact.flight_begin);
-    imp["flight_end"] = num(d.impact.flight_end);
+    imp["pressure_max"] = json_number(d.impact.pressure_max);
+    imp["flight_begin"] = json_number(d.impact.flight_begin);
+    imp["flight_end"] = json_number(d.impact.flight_end);
     imp["note"] = d.impact.note;
     j["impact"] = imp;
     json sc;
     for (const auto& [name, e] : scalar_diagnostics(d)) sc[name] = estimate(e);
     j["scalars"] = sc;
-    j["front_speed_lab_fit_se"] = num(d.front_speed_lab_fit_se);
-    j["front_speed_plate_fit_se"] = num(d.front_speed_plate_fit_se);
+    j["front_speed_lab_fit_se"] = json_number(d.front_speed_lab_fit_se);
+    j["front_speed_plate_fit_se"] = json_number(d.front_speed_plate_fit_se);
     const shock::FrontTrack& f = d.front;
     j["front"] = json{{"points", f.index.size()},
                       {"phase", nums(f.phase)},
@@ -104,15 +104,15 @@ json comparison_json(const Comparison& c, const std::string& kind, const std::st
     j["title"] = fmt::format("{} against {}", in[ia].in.label, in[ib].in.label);
     j["resampled_z"] = c.resampled_z;
     j["resampled_phase"] = c.resampled_phase;
-    j["z_lo"] = num(c.z_lo);
-    j["z_hi"] = num(c.z_hi);
+    j["z_lo"] = json_number(c.z_lo);
+    j["z_hi"] = json_number(c.z_hi);
     j["bins_compared"] = c.bins_compared;
     j["statistical"] = c.statistical;
     j["notes"] = c.notes;
-    j["summary"] = json{{"E_nu_mean", num(c.E_nu_mean)},       {"E_nu_max", num(c.E_nu_max)},
-                        {"E_T_mean", num(c.E_T_mean)},         {"E_T_max", num(c.E_T_max)},
-                        {"max_dev", num(c.max_dev)},           {"max_dev_field", c.max_dev_field},
-                        {"max_dev_phase", num(c.max_dev_phase)}, {"max_dev_z", num(c.max_dev_z)}};
+    j["summary"] = json{{"E_nu_mean", json_number(c.E_nu_mean)},       {"E_nu_max", json_number(c.E_nu_max)},
+                        {"E_T_mean", json_number(c.E_T_mean)},         {"E_T_max", json_number(c.E_T_max)},
+                        {"max_dev", json_number(c.max_dev)},           {"max_dev_field", c.max_dev_field},
+                        {"max_dev_phase", json_number(c.max_dev_phase)}, {"max_dev_z", json_number(c.max_dev_z)}};
     j["per_phase"] = json{{"phase", nums(c.phase)},
                           {"E_nu", nums(c.E_nu)},
                           {"E_T", nums(c.E_T)},
@@ -125,8 +125,8 @@ json comparison_json(const Comparison& c, const std::string& kind, const std::st
                           {"dspread", nums(c.dspread)}};
     json d = json::array();
     for (const auto& x : c.diagnostics)
-        d.push_back(json{{"name", x.name}, {"a", num(x.a)}, {"a_err", num(x.a_err)}, {"b", num(x.b)},
-                         {"b_err", num(x.b_err)}, {"diff", num(x.diff)}, {"err", num(x.err)}});
+        d.push_back(json{{"name", x.name}, {"a", json_number(x.a)}, {"a_err", json_number(x.a_err)}, {"b", json_number(x.b)},
+                         {"b_err", json_number(x.b_err)}, {"diff", json_number(x.diff)}, {"err", json_number(x.err)}});
     j["diagnostics"] = d;
     return j;
 }
@@ -251,16 +251,16 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         j["scene"] = p.scene;
         j["frictionless"] = l.scene.frictionless();
         j["grains"] = l.scene.grains;
-        j["depth"] = num(l.scene.depth());
-        j["gamma"] = num(l.scene.drive.gamma);
-        j["fstar"] = num(l.scene.drive.fstar);
-        j["amplitude"] = num(l.scene.drive.amplitude);
-        j["frequency"] = num(l.scene.drive.frequency);
+        j["depth"] = json_number(l.scene.depth());
+        j["gamma"] = json_number(l.scene.drive.gamma);
+        j["fstar"] = json_number(l.scene.drive.fstar);
+        j["amplitude"] = json_number(l.scene.drive.amplitude);
+        j["frequency"] = json_number(l.scene.drive.frequency);
         j["phases"] = p.P();
         j["bins"] = p.Z();
-        j["bin_width"] = num(p.bin_width());
+        j["bin_width"] = json_number(p.bin_width());
         json st;
-        for (const auto& [k, v] : p.stats) st[k] = num(v);
+        for (const auto& [k, v] : p.stats) st[k] = json_number(v);
         j["stats"] = st;
         json stt;
         for (const auto& [k, v] : p.stats_text) stt[k] = v;

@@ -3,7 +3,7 @@
 //   "sundials"  CVODE, variable-order BDF, Newton with a banded direct solver (SUNBandMatrix and our
 //               compiled band LU) and a banded difference-quotient Jacobian; serial N_Vector.
 //   "petsc"     PETSc TS, adaptive BDF2 on a DMDA (parallel with mpiexec), Newton with a Jacobian by
-//               finite differences with the DMDA's coloring and a direct LU (MUMPS) solve.
+//               coloured finite differences over the DMDA's stencil and a direct LU (MUMPS) solve.
 //   "explicit"  Shu-Osher SSP-RK3 at the CFL limit, the reference the fast backends are measured against.
 // The driver advances one step at a time and samples by interpolation inside the last step, so the
 // output times never constrain the step size.

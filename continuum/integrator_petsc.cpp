@@ -1,6 +1,6 @@
 // The PETSc backend: TS with adaptive BDF2 (TSBDF) on a 1D DMDA (dof 3 or 4, stencil width 2, ghosted
-// boundaries that the scheme fills with mirror states). Newton (SNES) with a Jacobian by finite
-// differences over the DMDA's coloring (5 dof colours: one right-hand side per colour), solved by a
+// boundaries that the scheme fills with mirror states). Newton (SNES) with a Jacobian by coloured finite
+// differences (5 dof colours: one right-hand side per colour, see fd_jacobian), solved by a
 // direct LU factorisation (MUMPS), which works unchanged on one rank or many and gives the same answer
 // to round-off - so `mpiexec -n 2` reproduces the serial run. The right-hand side of a rank's cells is
 // the same arithmetic as in serial (fv_scheme.hpp); only reductions (norms) change order.
@@ -13,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <petscdmda.h>
 #include <petscts.h>
@@ -51,7 +52,7 @@ public:
     std::string description() const override {
         PetscMPIInt size = 1;
         MPI_Comm_size(PETSC_COMM_WORLD, &size);
-        return fmt::format("petsc: TS BDF2 (adaptive) in (n, n w, 3/2 n T), SNES Newton, Jacobian by DMDA coloring ({} colours), "
+        return fmt::format("petsc: TS BDF2 (adaptive) in (n, n w, 3/2 n T), SNES Newton, Jacobian by coloured differences ({} colours), "
                            "LU (MUMPS), {} rank{}", colors_, size, size > 1 ? "s" : "");
     }
 
@@ -141,21 +142,11 @@ private:
         pcheck(DMSetMatType(da_, MATAIJ), "DMSetMatType");
         pcheck(DMCreateMatrix(da_, &J_), "DMCreateMatrix");
         pcheck(DMCreateMatrix(da_, &Jrhs_), "DMCreateMatrix");
-        ISColoring iscoloring;
-        pcheck(DMCreateColoring(da_, IS_COLORING_GLOBAL, &iscoloring), "DMCreateColoring");
-        pcheck(MatFDColoringCreate(J_, iscoloring, &fdc_), "MatFDColoringCreate");
-        pcheck(MatFDColoringSetFunction(fdc_, reinterpret_cast<PetscErrorCode (*)(void)>(reinterpret_cast<void (*)(void)>(&PetscTsBdf::fd_function)), this),
-               "MatFDColoringSetFunction");
-        pcheck(MatFDColoringSetFromOptions(fdc_), "MatFDColoringSetFromOptions");
-        pcheck(MatFDColoringSetUp(J_, iscoloring, fdc_), "MatFDColoringSetUp");
-        ISColoringValue ncolors = 0;
-        {
-            PetscInt nc = 0;
-            pcheck(ISColoringGetColors(iscoloring, nullptr, &nc, nullptr), "ISColoringGetColors");
-            ncolors = static_cast<ISColoringValue>(nc);
-        }
-        colors_ = ncolors;
-        pcheck(ISColoringDestroy(&iscoloring), "ISColoringDestroy");
+        colors_ = fd_period * static_cast<int>(d);
+        pcheck(VecDuplicate(X_, &F0_), "VecDuplicate");
+        pcheck(VecDuplicate(X_, &Fp_), "VecDuplicate");
+        pcheck(VecDuplicate(X_, &Up_), "VecDuplicate");
+        pcheck(DMCreateLocalVector(da_, &Ul_), "DMCreateLocalVector");
 
         pcheck(TSCreate(PETSC_COMM_WORLD, &ts_), "TSCreate");
         pcheck(TSSetApplicationContext(ts_, this), "TSSetApplicationContext");
@@ -269,17 +260,79 @@ private:
         return static_cast<PetscTsBdf*>(ctx)->evaluate(t, U, F);
     }
 
-    static PetscErrorCode fd_function(void*, Vec U, Vec F, void* ctx) {
-        auto* self = static_cast<PetscTsBdf*>(ctx);
-        return self->evaluate(self->jac_time_, U, F);
+    // The right-hand side's Jacobian at U by coloured forward differences, into P. A cell's right-hand
+    // side reads only the cells within stencil_width = 2 of it, so the same component of every fifth
+    // cell is perturbed at once (fd_period * dof right-hand sides). The increment is that of PETSc's
+    // MatFDColoring ("wp": h = sqrt(eps) sqrt(1 + |U|_2), the same for every unknown), with one
+    // difference, the reason this is written out: a density within h of the jamming density is
+    // perturbed downwards. Upwards the perturbed state is inadmissible, the whole Jacobian is NaN and
+    // TS rejects every step (a bed a relative 1e-9 from nu_max stopped it at its first step).
+    PetscErrorCode fd_jacobian(PetscReal t, Vec U, Mat P) {
+        const PetscInt d = sd_.dof(), M = sd_.cells();
+        PetscCall(evaluate(t, U, F0_));
+        PetscReal unorm = 0;
+        PetscCall(VecNorm(U, NORM_2, &unorm));
+        const double h = std::sqrt(std::numeric_limits<double>::epsilon()) * std::sqrt(1.0 + unorm);
+        // The state of the owned cells and their ghosts: the increment of a neighbour's unknown.
+        PetscCall(DMGlobalToLocalBegin(da_, U, INSERT_VALUES, Ul_));
+        PetscCall(DMGlobalToLocalEnd(da_, U, INSERT_VALUES, Ul_));
+        const PetscScalar* ul;
+        PetscCall(VecGetArrayRead(Ul_, &ul));
+        const PetscInt gxs = xs_ - Semidiscretization::stencil_width;
+        auto increment = [&](PetscInt cell, PetscInt k) {
+            const double u = ul[(cell - gxs) * d + k];
+            return (k == 0 && !(volume_fraction(u + h) < nu_max)) ? -h : h;
+        };
+        // dq_ holds, per owned cell, the d x d block of its rows and the perturbed cell's columns,
+        // filled one colour component k at a time and handed to P block-wise (MatSetValues per entry
+        // cost as much as the right-hand sides).
+        std::vector<double>& dq = dq_;
+        dq.assign(static_cast<std::size_t>(xm_ * d * d), 0.0);
+        // The perturbed cell of colour c0 within the stencil of owned cell xs_ + i (-1 if none).
+        auto column_cell = [&](PetscInt c0, PetscInt i) {
+            const PetscInt lo = xs_ + i - Semidiscretization::stencil_width;
+            const PetscInt c = lo + ((c0 - lo % fd_period) + fd_period) % fd_period;
+            return c >= 0 && c < M ? c : PetscInt{-1};
+        };
+        for (PetscInt c0 = 0; c0 < fd_period; ++c0) {
+            for (PetscInt k = 0; k < d; ++k) {
+                PetscCall(VecCopy(U, Up_));
+                PetscScalar* up;
+                PetscCall(VecGetArray(Up_, &up));
+                for (PetscInt cell = xs_ + ((c0 - xs_ % fd_period) + fd_period) % fd_period; cell < xs_ + xm_;
+                     cell += fd_period)
+                    up[(cell - xs_) * d + k] += increment(cell, k);
+                PetscCall(VecRestoreArray(Up_, &up));
+                PetscCall(evaluate(t, Up_, Fp_));
+                const PetscScalar *f0, *fp;
+                PetscCall(VecGetArrayRead(F0_, &f0));
+                PetscCall(VecGetArrayRead(Fp_, &fp));
+                for (PetscInt i = 0; i < xm_; ++i) {
+                    const PetscInt c = column_cell(c0, i);
+                    if (c < 0) continue;
+                    const double inv = 1.0 / increment(c, k);
+                    for (PetscInt r = 0; r < d; ++r) dq[(i * d + r) * d + k] = inv * (fp[i * d + r] - f0[i * d + r]);
+                }
+                PetscCall(VecRestoreArrayRead(Fp_, &fp));
+                PetscCall(VecRestoreArrayRead(F0_, &f0));
+            }
+            // A 1D DMDA numbers the unknowns in natural order on every rank count: block row = cell.
+            for (PetscInt i = 0; i < xm_; ++i) {
+                const PetscInt c = column_cell(c0, i), row = xs_ + i;
+                if (c >= 0) PetscCall(MatSetValuesBlocked(P, 1, &row, 1, &c, dq.data() + i * d * d, INSERT_VALUES));
+            }
+        }
+        PetscCall(VecRestoreArrayRead(Ul_, &ul));
+        PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+        PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+        return 0;
     }
 
     static PetscErrorCode rhs_jacobian(TS, PetscReal t, Vec U, Mat A, Mat P, void* ctx) {
         auto* self = static_cast<PetscTsBdf*>(ctx);
         if (self->want_fresh_ || !self->have_jrhs_) {
             ++self->jac_evals_;
-            self->jac_time_ = t;
-            PetscCall(MatFDColoringApply(P, self->fdc_, U, self));
+            PetscCall(self->fd_jacobian(t, U, P));
             PetscCall(MatCopy(P, self->Jrhs_, SAME_NONZERO_PATTERN));
             self->have_jrhs_ = true;
             self->want_fresh_ = false;
@@ -343,7 +396,10 @@ private:
 
     void release() {
         if (ts_) TSDestroy(&ts_);
-        if (fdc_) MatFDColoringDestroy(&fdc_);
+        if (Ul_) VecDestroy(&Ul_);
+        if (Up_) VecDestroy(&Up_);
+        if (Fp_) VecDestroy(&Fp_);
+        if (F0_) VecDestroy(&F0_);
         if (J_) MatDestroy(&J_);
         if (Jrhs_) MatDestroy(&Jrhs_);
         if (to_all_) VecScatterDestroy(&to_all_);
@@ -362,10 +418,12 @@ private:
     Mat J_ = nullptr, Jrhs_ = nullptr; // Newton matrix (TS shifts it) and the cached right-hand side Jacobian
     bool want_fresh_ = true, have_jrhs_ = false;
     double factored_dt_ = 0; // step size the current Newton matrix was formed with
-    MatFDColoring fdc_ = nullptr;
+    static constexpr PetscInt fd_period = 2 * Semidiscretization::stencil_width + 1; // cells between same colours
+    Vec F0_ = nullptr, Fp_ = nullptr, Up_ = nullptr, Ul_ = nullptr; // the difference Jacobian's work vectors
+    std::vector<double> dq_;
     PetscInt xs_ = 0, xm_ = 0;
     int colors_ = 0;
-    double t_ = 0, t_prev_ = 0, jac_time_ = 0;
+    double t_ = 0, t_prev_ = 0;
     long rhs_evals_ = 0, jac_evals_ = 0;
     SNES snes_ = nullptr;
     int steps_since_jac_ = 0;

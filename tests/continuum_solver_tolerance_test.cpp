@@ -5,8 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "continuum/closures.hpp"
+#include "continuum/fv_scheme.hpp"
+#include "continuum/integrator.hpp"
+#include "continuum/limiters.hpp"
 #include "continuum/solver.hpp"
 #include "shock/scene.hpp"
 
@@ -58,6 +64,46 @@ TEST(ContinuumTolerance, ColdBedNearJammingKeepsItsJacobian) {
     EXPECT_LT(p.stats.at("max_volume_fraction"), 0.65);
     EXPECT_GT(p.stats.at("max_volume_fraction"), 0.6499); // the bed did get that close
     EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+}
+
+TEST(ContinuumTolerance, BedWithinRoundOffOfJammingKeepsEveryBackendsJacobian) {
+    // A cold bed whose densest cell is a relative 1e-9 below nu_max, far closer than either implicit
+    // backend's difference increment (CVODE: sqrt(eps) |n|; PETSc: sqrt(eps) sqrt(1 + |U|_2), 1.5e-8
+    // relative at least). Perturbed upwards that density is inadmissible and the Jacobian fails; each
+    // backend perturbs it downwards instead, so both take their steps.
+    const Scene scene = load_scene("shock-frictionless", {});
+    const std::unique_ptr<continuum::Closure> closure = continuum::make_closure(scene);
+    continuum::SchemeSetup s;
+    s.cells = 40;
+    s.length = 40.0;
+    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
+    s.limiter = continuum::find_limiter("vanleer");
+    s.gravity = [](double) { return -1.0; };
+    const continuum::Semidiscretization sd(*closure, s);
+    const double n_jam = continuum::nu_max / continuum::volume_fraction(1.0);
+    continuum::IntegratorSetup is;
+    is.U0.assign(static_cast<std::size_t>(sd.size()), 0.0);
+    for (int i = 0; i < s.cells; ++i) {
+        const double n = i < 8 ? n_jam * (1.0 - 1e-9 * (1 + i)) : s.n_floor, T = 1e-4;
+        is.U0[i * 3] = n;
+        is.U0[i * 3 + 2] = 1.5 * n * T;
+    }
+    is.rtol = 1e-5;
+    is.atol = 1e-8;
+    ASSERT_LT(continuum::volume_fraction(is.U0[0]), continuum::nu_max);
+    ASSERT_GT(continuum::volume_fraction(is.U0[0] * (1.0 + 1.5e-8)), continuum::nu_max) << "the test's premise";
+    for (const char* backend : {"sundials", "petsc"}) {
+        auto integ = continuum::make_integrator(backend, sd, is);
+        const double m0 = sd.mass(is.U0.data());
+        std::vector<double> U;
+        for (int k = 0; k < 20; ++k) {
+            ASSERT_NO_THROW(integ->step()) << backend << ", step " << k;
+            integ->interpolate(integ->time(), U);
+            EXPECT_LT(continuum::volume_fraction(U[0]), continuum::nu_max) << backend;
+            EXPECT_NEAR(sd.mass(U.data()), m0, 1e-13 * m0) << backend;
+        }
+        EXPECT_GE(integ->stats().jac_evals, 1) << backend;
+    }
 }
 
 } // namespace

@@ -4,7 +4,8 @@
 //               compiled band LU) and a banded difference-quotient Jacobian; serial N_Vector.
 //   "petsc"     PETSc TS, adaptive BDF2 on a DMDA (parallel with mpiexec), Newton with a Jacobian by
 //               coloured finite differences over the DMDA's stencil and a direct LU (MUMPS) solve.
-//   "explicit"  Shu-Osher SSP-RK3 at the CFL limit, the reference the fast backends are measured against.
+//   "explicit"  Shu-Osher SSP-RK3 (or forward Euler, explicit_scheme) at the CFL limit, the reference the
+//               fast backends are measured against.
 // The driver advances one step at a time and samples by interpolation inside the last step, so the
 // output times never constrain the step size.
 #include <functional>
@@ -30,6 +31,7 @@ struct IntegratorSetup {
     double velocity_scale = 1.0;
     double cfl = 0.4;          // explicit only
     int max_order = 5;         // sundials only: highest BDF order
+    std::string explicit_scheme = "ssprk3"; // explicit only: "ssprk3" or "euler" (one stage)
     double dt_max = 0;         // largest step (0 = unlimited)
     double dt_min = 0;         // a step below this is an unrecoverable failure
 };

@@ -1,8 +1,8 @@
 // The explicit reference integrator: Shu-Osher SSP-RK3 (third order, strong-stability preserving with
-// coefficient 1). Each stage is a forward-Euler step, so whatever forward Euler preserves under the
-// CFL limit - positivity of n and T, the density floor - the whole step preserves too, and the time error
-// stays well below the space error at the CFL-limited step; forward Euler would be first order at the
-// same cost per stage. Step: dt = cfl * Semidiscretization::stable_dt (advective and diffusive limits, as
+// coefficient 1) or, with explicit_scheme = "euler", forward Euler itself (the published continuum runs'
+// scheme: first order in time, a third of the cost per step). Each SSP-RK3 stage is a forward-Euler step,
+// so whatever forward Euler preserves under the CFL limit - positivity of n and T, the density floor -
+// both schemes preserve, at the same step. Step: dt = cfl * Semidiscretization::stable_dt (advective and diffusive limits, as
 // in Bougie et al.'s runs). A stage that meets an inadmissible state halves the step (counted as a
 // rejection). Dense output: cubic Hermite from the states and slopes at both ends of the step (the end
 // slope is the next step's first stage, so interpolation costs nothing).
@@ -18,12 +18,16 @@ namespace granshock::continuum {
 
 namespace {
 
-class ExplicitSspRk3 final : public TimeIntegrator {
+class ExplicitSsp final : public TimeIntegrator {
 public:
-    ExplicitSspRk3(const Semidiscretization& sd, const IntegratorSetup& s)
-        : sd_(sd), cfl_(s.cfl), dt_max_(s.dt_max), dt_min_(s.dt_min), t_(s.t0), t_prev_(s.t0), U_(s.U0) {
+    ExplicitSsp(const Semidiscretization& sd, const IntegratorSetup& s)
+        : sd_(sd), euler_(s.explicit_scheme == "euler"), cfl_(s.cfl), dt_max_(s.dt_max), dt_min_(s.dt_min), t_(s.t0),
+          t_prev_(s.t0), U_(s.U0) {
         if (static_cast<int>(U_.size()) != sd.size())
             throw std::invalid_argument("explicit integrator: initial state has the wrong size");
+        if (!euler_ && s.explicit_scheme != "ssprk3")
+            throw std::invalid_argument(fmt::format("continuum.explicit_scheme = \"{}\": must be \"ssprk3\" or \"euler\"",
+                                                    s.explicit_scheme));
         if (!(cfl_ > 0.0 && cfl_ <= 1.0))
             throw std::invalid_argument(fmt::format("continuum.cfl = {}: must be in (0, 1]", cfl_));
         const std::size_t N = U_.size();
@@ -35,7 +39,7 @@ public:
     }
 
     std::string description() const override {
-        return fmt::format("explicit: SSP-RK3 (Shu-Osher), cfl = {}", cfl_);
+        return fmt::format("explicit: {}, cfl = {}", euler_ ? "forward Euler" : "SSP-RK3 (Shu-Osher)", cfl_);
     }
 
     void step() override {
@@ -45,16 +49,19 @@ public:
         if (dt_max_ > 0.0) dt = std::min(dt, dt_max_);
         for (;;) {
             if (!(dt > dt_min_) || !std::isfinite(dt))
-                throw std::runtime_error(fmt::format("explicit SSP-RK3: step size {:.3g} below the minimum {:.3g}", dt, dt_min_));
+                throw std::runtime_error(fmt::format("explicit {}: step size {:.3g} below the minimum {:.3g}",
+                                                     euler_ ? "forward Euler" : "SSP-RK3", dt, dt_min_));
             bool ok = true;
-            // Stage 1: s1 = U + dt F(U)  (F_ = F(U) already known)
+            // Stage 1: s1 = U + dt F(U)  (F_ = F(U) already known). Forward Euler stops here; the slope
+            // at s1 is the next step's F and the dense output's end slope.
             for (std::size_t k = 0; k < N; ++k) s1_[k] = U_[k] + dt * F_[k];
             ok = eval(t_ + dt, s1_, k_);
-            if (ok) {
+            if (ok && euler_) limit_ = sd_.last_stable_dt();
+            if (ok && !euler_) {
                 for (std::size_t k = 0; k < N; ++k) s2_[k] = 0.75 * U_[k] + 0.25 * (s1_[k] + dt * k_[k]);
                 ok = eval(t_ + 0.5 * dt, s2_, k_);
             }
-            if (ok) {
+            if (ok && !euler_) {
                 for (std::size_t k = 0; k < N; ++k) s1_[k] = (U_[k] + 2.0 * (s2_[k] + dt * k_[k])) / 3.0;
                 ok = eval(t_ + dt, s1_, k_); // slope at the end: dense output and the next first stage
                 if (ok) limit_ = sd_.last_stable_dt();
@@ -99,6 +106,7 @@ private:
     }
 
     const Semidiscretization& sd_;
+    bool euler_;
     double cfl_, dt_max_, dt_min_;
     double t_, t_prev_, limit_ = 0;
     std::vector<double> U_, F_, U_prev_, F_prev_, s1_, s2_, k_;
@@ -108,7 +116,7 @@ private:
 } // namespace
 
 std::unique_ptr<TimeIntegrator> make_explicit_integrator(const Semidiscretization& sd, const IntegratorSetup& s) {
-    return std::make_unique<ExplicitSspRk3>(sd, s);
+    return std::make_unique<ExplicitSsp>(sd, s);
 }
 
 } // namespace granshock::continuum

@@ -73,6 +73,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     is.atol = cs.atol;
     is.cfl = cs.cfl;
     is.max_order = cs.max_order;
+    is.explicit_scheme = cs.explicit_scheme;
     is.velocity_scale = std::sqrt(scene.depth()); // sqrt(g H), g = 1
     // A step never spans more than 1/50 of a cycle: the drive changes sign within a quarter cycle,
     // and the impact must not be stepped over by a smooth free-flight stretch.

@@ -89,6 +89,7 @@ const std::vector<std::string> kFriction{"none", "effective-restitution", "two-t
 const std::vector<std::string> kPlateBc{"adiabatic", "inelastic"};
 const std::vector<std::string> kIntegrators{"sundials", "petsc", "explicit"};
 const std::vector<std::string> kLimiters{"minmod", "mc", "vanleer"};
+const std::vector<std::string> kExplicitSchemes{"ssprk3", "euler"};
 const std::vector<std::string> kGrids{"uniform", "stretched"};
 
 const std::vector<KeySpec>& schema() {
@@ -146,6 +147,7 @@ const std::vector<KeySpec>& schema() {
         add("continuum.max_order", Kind::integer, false, "an integer from 1 to 5", int_in(1, 5));
         add("continuum.cfl", Kind::number, false, "a number in (0, 1]", [](const TomlValue& n) {
             double x; return finite_num(n, x) && x > 0 && x <= 1; });
+        add("continuum.explicit_scheme", Kind::string, false, "one of " + list(kExplicitSchemes), one_of(kExplicitSchemes));
         return v;
     }();
     return s;
@@ -427,6 +429,10 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     if (kv.count("continuum.max_order") && c.integrator != "sundials")
         errors.push_back(fmt::format("{}: continuum.max_order applies to the sundials integrator only (continuum.integrator "
                                      "= \"{}\")", origin, c.integrator));
+    c.explicit_scheme = get_str(kv, "continuum.explicit_scheme", "ssprk3");
+    if (kv.count("continuum.explicit_scheme") && c.integrator != "explicit")
+        errors.push_back(fmt::format("{}: continuum.explicit_scheme applies to the explicit integrator only "
+                                     "(continuum.integrator = \"{}\")", origin, c.integrator));
     // The settled slab (volume fraction at most nu_max = 0.65) must fit under the lid with room to fly.
     if (c.lid_height < 2.0 * H / 0.65)
         errors.push_back(fmt::format("{}: continuum.lid_height = {}: must be at least 2 H / 0.65 = {:.4g} so the layer "
@@ -512,6 +518,7 @@ std::string effective_toml(const Scene& s) {
                      c.cells, num(c.lid_height), q(c.grid), num(c.fine_height), num(c.stretch), num(c.rtol), num(c.atol),
                      num(c.density_floor), num(c.cfl));
     if (c.integrator == "sundials") t += fmt::format("max_order = {}\n", c.max_order);
+    if (c.integrator == "explicit") t += fmt::format("explicit_scheme = {}\n", q(c.explicit_scheme));
     if (s.sidewalls != Sidewalls::none)
         t += "# note: the 1D continuum ignores box.sidewalls (horizontally uniform model)\n";
     return t;

@@ -81,6 +81,7 @@ struct ContinuumSettings {
     double density_floor = 1e-6;             // volume-fraction floor of the vacuum above the layer
     double cfl = 0.4;                        // step limit factor of the explicit reference integrator
     int max_order = 5;                       // sundials: highest BDF order CVODE may use (1-5)
+    std::string explicit_scheme = "ssprk3";  // explicit: "ssprk3" (Shu-Osher) or "euler" (forward Euler)
 };
 
 struct Scene {

@@ -121,8 +121,10 @@ std::vector<double> exact_averages(const Semidiscretization& sd, double t) {
     return U;
 }
 
-std::vector<double> integrate(const Problem& p, const std::string& integrator, double t_end, double rtol, double cfl) {
+std::vector<double> integrate(const Problem& p, const std::string& integrator, double t_end, double rtol, double cfl,
+                              const std::string& explicit_scheme = "ssprk3") {
     IntegratorSetup is;
+    is.explicit_scheme = explicit_scheme;
     is.t0 = 0.0;
     is.U0 = exact_averages(*p.sd, 0.0);
     is.rtol = rtol;
@@ -237,6 +239,36 @@ TEST(TimeOrder, ExplicitSspRk3IsThirdOrder) {
         EXPECT_GT(order, 2.6);
         EXPECT_LT(order, 3.6);
     }
+}
+
+TEST(TimeOrder, ExplicitForwardEulerIsFirstOrder) {
+    // The published runs' scheme (explicit_scheme = "euler"): at the same step limits the error against
+    // a fine-step SSP-RK3 solution halves with the CFL number; with SSP-RK3 at the same steps it is
+    // smaller by orders of magnitude.
+    const double t_end = 0.2;
+    const Problem p = make_problem(40, "vanleer");
+    const std::vector<double> ref = integrate(p, "explicit", t_end, 1e-6, 0.025);
+    auto error = [&](double cfl, const char* scheme) {
+        const std::vector<double> U = integrate(p, "explicit", t_end, 1e-6, cfl, scheme);
+        double d = 0;
+        for (std::size_t k = 0; k < U.size(); ++k) d = std::max(d, std::abs(U[k] - ref[k]));
+        return d;
+    };
+    std::vector<double> e;
+    for (double cfl : {0.4, 0.2, 0.1}) e.push_back(error(cfl, "euler"));
+    for (std::size_t k = 1; k < e.size(); ++k) {
+        const double order = std::log2(e[k - 1] / e[k]);
+        std::printf("forward Euler: max error %.3e -> %.3e, order %.2f\n", e[k - 1], e[k], order);
+        EXPECT_GT(order, 0.8);
+        EXPECT_LT(order, 1.3);
+    }
+    const double e3 = error(0.4, "ssprk3");
+    std::printf("at cfl 0.4: forward Euler %.3e, SSP-RK3 %.3e\n", e.front(), e3);
+    EXPECT_LT(e3, 0.01 * e.front());
+    IntegratorSetup bad;
+    bad.U0 = ref;
+    bad.explicit_scheme = "rk4";
+    EXPECT_THROW(make_integrator("explicit", *p.sd, bad), std::invalid_argument);
 }
 
 } // namespace

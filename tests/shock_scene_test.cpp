@@ -245,6 +245,15 @@ TEST(Scene, CrossKeyRules) {
     expect_error(kBase + "[continuum]\nintegrator = \"petsc\"\nmax_order = 2\n",
                  {"continuum.max_order", "sundials integrator only", "petsc"});
     EXPECT_EQ(parse_scene(kBase + "[continuum]\nmax_order = 2\n", "t").continuum.max_order, 2);
+    expect_error(kBase + "[continuum]\nexplicit_scheme = \"euler\"\n",
+                 {"continuum.explicit_scheme", "explicit integrator only", "sundials"});
+    expect_error(kBase + "[continuum]\nintegrator = \"explicit\"\nexplicit_scheme = \"rk4\"\n",
+                 {"continuum.explicit_scheme", "rk4", "ssprk3"});
+    {
+        const Scene e = parse_scene(kBase + "[continuum]\nintegrator = \"explicit\"\nexplicit_scheme = \"euler\"\n", "t");
+        EXPECT_EQ(e.continuum.explicit_scheme, "euler");
+        EXPECT_NE(effective_toml(e).find("explicit_scheme = \"euler\""), std::string::npos);
+    }
     // A sampled range that ends below the plate's top (+ one diameter) would hold no grain at that phase.
     const Scene ok = parse_scene(kBase, "test.toml");
     const double top = 2.0 * ok.drive.amplitude + 1.0;

@@ -42,7 +42,7 @@ Runner add_bench_command(CLI::App& app) {
         ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "md-stress", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
-    cmd->add_option("--case", *cases, "md: cases to run (shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, "
+    cmd->add_option("--case", *cases, "md: cases to run (shock-frictional, shock-frictionless, shock-frictionless-spin-path, layer-181390, layer-181390-frictionless, "
                                       "cube-4000, cube-171500); md-error, accuracy and continuum: scenes (default: both shock scenes); "
                                       "continuum-stress: case names, e.g. gamma=8 (default: all)");
     cmd->add_option("--set", *sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "

@@ -33,6 +33,24 @@ TEST(BenchMd, MedianOfRepeatedIntervalsWithItsSpread) {
     EXPECT_NE(table.find("median of 3"), std::string::npos);
 }
 
+TEST(BenchMd, SpinPathCaseRunsTheFrictionlessTrajectoryOnTheFrictionalEngine) {
+    // The case that shows what the frictionless path saves is only a fair comparison if both engines
+    // follow the same trajectory: with mu = 0 every collision, crossing and plate contact must agree.
+    gv::MdBenchOptions o;
+    o.cases = {"shock-frictionless", "shock-frictionless-spin-path"};
+    o.quick = true;
+    o.repeats = 1;
+    const auto rs = gv::bench_md(o);
+    ASSERT_EQ(rs.size(), 2u);
+    EXPECT_FALSE(rs[0].friction);
+    EXPECT_TRUE(rs[1].friction);
+    EXPECT_EQ(rs[0].grains, rs[1].grains);
+    EXPECT_GT(rs[0].collisions, 1e5);
+    EXPECT_EQ(rs[0].collisions, rs[1].collisions);
+    EXPECT_EQ(rs[0].events, rs[1].events);
+    EXPECT_GT(rs[1].bytes_per_particle, rs[0].bytes_per_particle + 20.0); // spin and its bookkeeping
+}
+
 TEST(BenchMd, BadOptionsAreErrors) {
     gv::MdBenchOptions o;
     o.cases = {"cube-5000"};

@@ -110,13 +110,17 @@ Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
 } // namespace
 
 std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
-    static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "layer-181390",
-                                              "layer-181390-frictionless", "cube-4000", "cube-171500"};
+    static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "shock-frictionless-spin-path",
+                                              "layer-181390", "layer-181390-frictionless", "cube-4000", "cube-171500"};
     const std::vector<std::string>& names = o.cases.empty() ? all : o.cases;
     for (const auto& n : names) {
         bool known = false;
         for (const auto& a : all) known |= a == n;
-        if (!known) throw std::invalid_argument("bench md: unknown case '" + n + "' (known: shock-frictional, shock-frictionless, layer-181390, layer-181390-frictionless, cube-4000, cube-171500)");
+        if (!known) {
+            std::string list;
+            for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
+            throw std::invalid_argument("bench md: unknown case '" + n + "' (known: " + list + ")");
+        }
     }
     if (o.repeats < 0) throw std::invalid_argument("bench md: repeats must be >= 0 (0 = the default)");
     const int R = o.repeats > 0 ? o.repeats : (o.quick ? 1 : 3);
@@ -125,6 +129,11 @@ std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
         if (o.log) o.log("bench md: " + n);
         if (n == "shock-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
         else if (n == "shock-frictionless") out.push_back(bench_scene<false>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
+        // The frictionless scene on the frictional engine: the same trajectory (mu = 0 changes no
+        // tangential velocity and no spin), so its rate against "shock-frictionless" is what the
+        // compile-time frictionless path saves.
+        else if (n == "shock-frictionless-spin-path")
+            out.push_back(bench_scene<true>(n, load_scene("shock-frictionless"), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
         else if (n == "layer-181390") out.push_back(bench_scene<true>(n, layer_scene("shock-frictional", 181390, 200.0, 0.27), 1, 1, R));
         else if (n == "layer-181390-frictionless")
             out.push_back(bench_scene<false>(n, layer_scene("shock-frictionless", 181390, 200.0, 0.27), 1, 1, R));
@@ -140,7 +149,7 @@ std::string format_bench_md(const std::vector<MdBenchResult>& rs) {
     char b[512];
     for (const auto& r : rs) {
         std::snprintf(b, sizeof b,
-                      "%-20s N=%-7d %-12s %11.0f collisions  %6.3f M/s (cpu)  %6.3f M/s (wall)  %6.3f us/collision  "
+                      "%-28s N=%-7d %-12s %11.0f collisions  %6.3f M/s (cpu)  %6.3f M/s (wall)  %6.3f us/collision  "
                       "%6.3f us/event  %5.2f events/collision  %6.1f bytes/particle  %7.2f s/cycle  "
                       "median of %d (%.3f-%.3f M/s)\n",
                       r.name.c_str(), r.grains, r.friction ? "frictional" : "frictionless", r.collisions,

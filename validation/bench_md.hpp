@@ -11,9 +11,9 @@
 namespace granshock::validation {
 
 struct MdBenchOptions {
-    // Case names to run (empty = all): "shock-frictional", "shock-frictionless", "layer-181390",
-    // "layer-181390-frictionless",
-    // "cube-4000", "cube-171500".
+    // Case names to run (empty = all): "shock-frictional", "shock-frictionless",
+    // "shock-frictionless-spin-path" (the frictionless scene on the frictional engine), "layer-181390",
+    // "layer-181390-frictionless", "cube-4000", "cube-171500".
     std::vector<std::string> cases;
     bool quick = false;        // shorter warm-up and measurement (smoke test, CI)
     // Measured intervals per case, back to back after one warm-up; the reported rates are the median

@@ -3,8 +3,8 @@
 // scheme: first order in time, a third of the cost per step). Each SSP-RK3 stage is a forward-Euler
 // step, so what forward Euler preserves under the CFL limit (the density floor, fv_scheme.hpp), SSP-RK3
 // preserves at the same step. T > 0 is not among those guarantees for the whole system (sources,
-// viscous heating, conduction): forward Euler on the frictionless scene reached T = 0 on 100-200 cells
-// where SSP-RK3 did not (README). Step: dt = cfl * Semidiscretization::stable_dt (advective and
+// viscous heating, conduction): forward Euler on the frictionless scene took a cold cell of the flying
+// layer down to T = 0 on 100-200 cells, where SSP-RK3 did not (README). Step: dt = cfl * Semidiscretization::stable_dt (advective and
 // diffusive limits, as in Bougie et al.'s runs). A stage that meets an inadmissible state halves the
 // step (counted as a rejection). Dense output: cubic Hermite from the states and slopes at both ends of the step (the end
 // slope is the next step's first stage, so interpolation costs nothing).

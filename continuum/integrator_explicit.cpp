@@ -2,9 +2,11 @@
 // coefficient 1) or, with explicit_scheme = "euler", forward Euler itself (the published continuum runs'
 // scheme: first order in time, a third of the cost per step). Each SSP-RK3 stage is a forward-Euler
 // step, so what forward Euler preserves under the CFL limit (the density floor, fv_scheme.hpp), SSP-RK3
-// preserves at the same step. T > 0 is not among those guarantees for the whole system (sources,
-// viscous heating, conduction): forward Euler on the frictionless scene took a cold cell of the flying
-// layer down to T = 0 on 100-200 cells, where SSP-RK3 did not (README). Step: dt = cfl * Semidiscretization::stable_dt (advective and
+// preserves at the same step. T > 0 is not among those guarantees: both advance the conserved
+// (n, n w, E), and under gravity a forward-Euler step takes dt^2 n g^2 / 2 from the thermal energy
+// E - m^2/2n whatever T (SSP-RK3 integrates a uniform fall exactly; test
+// continuum_explicit_gravity_test.cpp). On the frictionless scene that takes a cold cell of the flying
+// layer to T = 0 on 100-200 cells under forward Euler (README). Step: dt = cfl * Semidiscretization::stable_dt (advective and
 // diffusive limits, as in Bougie et al.'s runs). A stage that meets an inadmissible state halves the
 // step (counted as a rejection). Dense output: cubic Hermite from the states and slopes at both ends of the step (the end
 // slope is the next step's first stage, so interpolation costs nothing).

@@ -51,6 +51,12 @@ public:
     virtual SolverStats stats() const = 0;
 };
 
+// The difference increment of a density unknown n for the implicit backends' Jacobians: +h, or -h
+// where n + h would reach the jamming density. A cold bed pressed onto the plate gets within a relative
+// 1e-8 of nu_max (the frictional scene's first cycle), below either backend's increment; perturbed
+// upwards the state is inadmissible and the whole Jacobian fails.
+inline double density_increment(double n, double h) { return volume_fraction(n + h) < nu_max ? h : -h; }
+
 using IntegratorFactory =
     std::function<std::unique_ptr<TimeIntegrator>(const Semidiscretization&, const IntegratorSetup&)>;
 

@@ -265,8 +265,8 @@ private:
     // cell is perturbed at once (fd_period * dof right-hand sides). The increment is that of PETSc's
     // MatFDColoring ("wp": h = sqrt(eps) sqrt(1 + |U|_2), the same for every unknown), with one
     // difference, the reason this is written out: a density within h of the jamming density is
-    // perturbed downwards. Upwards the perturbed state is inadmissible, the whole Jacobian is NaN and
-    // TS rejects every step (a bed a relative 1e-9 from nu_max stopped it at its first step).
+    // perturbed downwards (density_increment). MatFDColoring cannot be told so; its NaN Jacobian made
+    // TS reject every step (a bed a relative 1e-9 from nu_max stopped it at its first step).
     PetscErrorCode fd_jacobian(PetscReal t, Vec U, Mat P) {
         const PetscInt d = sd_.dof(), M = sd_.cells();
         PetscCall(evaluate(t, U, F0_));
@@ -280,14 +280,13 @@ private:
         PetscCall(VecGetArrayRead(Ul_, &ul));
         const PetscInt gxs = xs_ - Semidiscretization::stencil_width;
         auto increment = [&](PetscInt cell, PetscInt k) {
-            const double u = ul[(cell - gxs) * d + k];
-            return (k == 0 && !(volume_fraction(u + h) < nu_max)) ? -h : h;
+            return k == 0 ? density_increment(ul[(cell - gxs) * d], h) : h;
         };
         // dq_ holds, per owned cell, the d x d block of its rows and the perturbed cell's columns,
         // filled one colour component k at a time and handed to P block-wise (MatSetValues per entry
         // cost as much as the right-hand sides).
         std::vector<double>& dq = dq_;
-        dq.assign(static_cast<std::size_t>(xm_ * d * d), 0.0);
+        dq.resize(static_cast<std::size_t>(xm_ * d * d)); // every entry that is read is written first
         // The perturbed cell of colour c0 within the stencil of owned cell xs_ + i (-1 if none).
         auto column_cell = [&](PetscInt c0, PetscInt i) {
             const PetscInt lo = xs_ + i - Semidiscretization::stencil_width;

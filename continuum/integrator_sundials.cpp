@@ -220,13 +220,11 @@ private:
         }
         std::vector<unsigned char>& changed = self->changed_;
         changed.assign(static_cast<std::size_t>(M), 0);
-        // The increment of unknown j. A density within a relative sqrt(eps) of the jamming density (a
-        // cold bed pressed onto the plate gets there: nu_max - nu ~ 1e-8 nu_max in the frictional
-        // scene's first cycle) is perturbed downwards: upwards the perturbed state would be inadmissible,
-        // every Jacobian would fail and CVODE would shrink the step to its minimum and stop.
+        // The increment of unknown j; a density's points down near jamming (density_increment), or every
+        // Jacobian would fail and CVODE would shrink the step to its minimum and stop.
         auto increment = [&](sunindextype j, int k) {
             const double inc = std::max(srur * std::abs(yd[j]), min_inc / ewt[j]);
-            return (k == 0 && !(volume_fraction(yd[j] + inc) < nu_max)) ? -inc : inc;
+            return k == 0 ? density_increment(yd[j], inc) : inc;
         };
         for (int c0 = 0; c0 < std::min(period, M); ++c0)
             for (int k = 0; k < d; ++k) {

@@ -102,7 +102,7 @@ void Semidiscretization::to_internal(const double* U, double* V, int ncells) con
         double* v = V + static_cast<std::size_t>(i) * dof_;
         v[0] = u[0];
         v[1] = u[1];
-        v[2] = u[2] - 0.5 * u[1] * u[1] / u[0];
+        v[2] = u[2] - 0.5 * u[1] * u[1] / state_density(u[0]);
         if (dof_ == 4) v[3] = u[3];
     }
 }
@@ -113,7 +113,7 @@ void Semidiscretization::to_conserved(const double* V, double* U, int ncells) co
         double* u = U + static_cast<std::size_t>(i) * dof_;
         u[0] = v[0];
         u[1] = v[1];
-        u[2] = v[2] + 0.5 * v[1] * v[1] / v[0];
+        u[2] = v[2] + 0.5 * v[1] * v[1] / state_density(v[0]);
         if (dof_ == 4) u[3] = v[3];
     }
 }
@@ -128,11 +128,11 @@ bool Semidiscretization::rhs_internal_ghosted(double t, const double* Vg, int i0
         if (j >= j0 && j < j1) continue;
         for (int c = 0; c < dof_; ++c) ug_[static_cast<std::size_t>(j) * dof_ + c] = 1.0; // placeholder, mirrored below
     }
-    if (!rhs_ghosted(t, ug_.data(), i0, i1, dVdt)) return false;
+    if (!rhs_ghosted(t, ug_.data(), i0, i1, dVdt, true)) return false;
     for (int i = i0; i < i1; ++i) {
         const double* v = Vg + static_cast<std::size_t>(i - i0 + 2) * dof_;
         double* o = dVdt + static_cast<std::size_t>(i - i0) * dof_;
-        const double w = v[1] / v[0];
+        const double w = v[1] / state_density(v[0]);
         o[2] += -w * o[1] + 0.5 * w * w * o[0];
     }
     return true;
@@ -168,13 +168,13 @@ bool Semidiscretization::rhs_internal(double t, const double* V, double* dVdt) c
     return rhs_internal_ghosted(t, pad_.data(), 0, M_, dVdt);
 }
 
-bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primitive& q) const {
-    q.n = u[0];
+bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primitive& q, bool any_density) const {
+    q.n = state_density(u[0]);
     const bool finite = std::isfinite(u[0]) && std::isfinite(u[1]) && std::isfinite(u[2]) &&
                         (dof_ == 3 || std::isfinite(u[3]));
     const char* what = nullptr;
     if (!finite) what = "non-finite value";
-    else if (!(q.n > 0.0)) what = "n <= 0";
+    else if (!any_density && !(u[0] > 0.0)) what = "n <= 0";
     else {
         q.w = u[1] / q.n;
         q.T = (u[2] - 0.5 * u[1] * q.w) / (1.5 * q.n);
@@ -193,12 +193,14 @@ bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primi
 }
 
 Primitive Semidiscretization::primitive(const double* U, int i) const {
+    // The cell's own density n (its mass), with velocity and temperatures per state_density.
     const double* u = U + static_cast<std::size_t>(i) * dof_;
+    const double ne = state_density(u[0]);
     Primitive q;
     q.n = u[0];
-    q.w = u[1] / u[0];
-    q.T = (u[2] - 0.5 * u[1] * q.w) / (1.5 * u[0]);
-    q.Theta = dof_ == 4 ? u[3] / (1.5 * u[0]) : 0.0;
+    q.w = u[1] / ne;
+    q.T = (u[2] - 0.5 * u[1] * q.w) / (1.5 * ne);
+    q.Theta = dof_ == 4 ? u[3] / (1.5 * ne) : 0.0;
     return q;
 }
 // HLL flux with Davis-type wave-speed bounds, written as the sum of a part carried by the left cell and
@@ -232,13 +234,13 @@ void Semidiscretization::face_flux(const Primitive& L, const Primitive& R, doubl
     }
 }
 
-bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt) const {
+bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const {
     if (i1 - i0 < 2 || i0 < 0 || i1 > M_)
         throw std::logic_error(fmt::format("rhs_ghosted: bad cell range [{}, {})", i0, i1));
     // The closures throw std::domain_error outside their domain. The checks below keep every state
     // they see admissible, so a throw is unexpected; it still only means "this step was too long".
     try {
-        return rhs_core(t, Ug, i0, i1, dUdt);
+        return rhs_core(t, Ug, i0, i1, dUdt, any_density);
     } catch (const std::domain_error& e) {
         bad_.found = true;
         bad_.cell = -1;
@@ -255,7 +257,7 @@ bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, doubl
 // instead of re-evaluating the equation of state at each face state, and bound the face states' sound
 // speed by the largest cell value of the four cells the two face states were reconstructed from
 // (c^2 grows with n and T, and the TVD face values lie within those cells' range).
-bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
+bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool any_density) const {
     const int d = dof_;
     for (int j = 0; j < nloc; ++j) {
         const int g = i0 - 2 + j;
@@ -303,7 +305,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc) const {
             csound_[j] = ccs_[j];
             continue;
         }
-        if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q)) return false;
+        if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q, any_density)) return false;
         const Coefficients c = closure_.eval(q.n, q.T);
         const double c2 = sound_speed_identity_ ? c.dp_dn + c.dp_dT * 2.0 * c.p / (3.0 * q.n * q.n)
                                                 : closure_.sound_speed2(q.n, q.T);
@@ -438,10 +440,10 @@ void Semidiscretization::face_total(int f, int i0, double* F) const {
     }
 }
 
-bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* dUdt) const {
+bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const {
     const int d = dof_;
     const int nloc = i1 - i0 + 4; // slots, slot j <-> cell i0 - 2 + j
-    if (!prepare(t, Ug, i0, nloc)) return false;
+    if (!prepare(t, Ug, i0, nloc, any_density)) return false;
     flux_.resize(static_cast<std::size_t>(nloc) * 4);
     for (int f = i0; f <= i1; ++f) face_total(f, i0, &flux_[static_cast<std::size_t>(f - i0) * 4]);
     // Divergence and sources.
@@ -483,7 +485,7 @@ bool Semidiscretization::rhs(double t, const double* U, double* dUdt) const {
 bool Semidiscretization::check(double t, const double* U) const {
     Primitive q;
     for (int i = 0; i < M_; ++i)
-        if (!to_primitive(U + static_cast<std::size_t>(i) * dof_, i, t, q)) return false;
+        if (!to_primitive(U + static_cast<std::size_t>(i) * dof_, i, t, q, false)) return false;
     return true;
 }
 

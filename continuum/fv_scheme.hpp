@@ -30,10 +30,23 @@
 // ODE itself and for forward Euler under the CFL limit - by construction, conservatively, never by
 // clipping. Its effect in the layer is a relative n_floor/n ~ 1e-6.
 //
-// Admissibility: every right-hand-side evaluation checks n > 0, T > 0, Theta >= 0, nu < nu_max and
+// Below the floor: a cell with n < n_floor (round-off of an explicit step, the time error of an
+// implicit one, a Newton iterate) is vacuum at the floor density: its velocity, temperature, closure
+// coefficients and reconstructed face states are those of density n_e = max(n, n_floor) with the same
+// momentum and thermal energy (w = m / n_e, T = (3/2 n T) / (3/2 n_e), E = (3/2 n T) + m^2 / (2 n_e)).
+// It has no outflow and feels no gravity (phi = 0), so its mass changes only by inflow. The extension
+// is continuous at n = n_floor and defined for every n, also n <= 0. Why: with atol >> n_floor the
+// implicit integrators do not resolve the floor, and their Newton iterates cross n = 0 in coarse
+// near-vacuum cells by 1e-9 .. 1e-7; a right-hand side that failed there made CVODE sit at steps of
+// 1e-12 for tens of thousands of steps on some frictional grids (README). Accepted states still need
+// n > 0 (check(), the integrators' projections and domain checks).
+//
+// Admissibility: every right-hand-side evaluation checks n > 0 (unless told that any density is
+// admissible: the implicit integrators' internal right-hand side), T > 0, Theta >= 0, nu < nu_max and
 // finiteness in every cell it reads. A violation makes rhs() return false (recoverable: the integrators
 // shorten the step) and is recorded in last_bad_state() for the error message of an unrecoverable
 // failure.
+#include <algorithm>
 #include <functional>
 #include <string>
 #include <vector>
@@ -101,7 +114,7 @@ public:
     // states. dUdt receives cells [i0, i1). Deterministic and independent of the partition: a face's
     // flux is the same function of the same values whichever side computes it (so parallel = serial).
     // Returns false (dUdt unspecified) if a state it reads is inadmissible.
-    bool rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt) const;
+    bool rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density = false) const;
 
     // The whole grid (serial use).
     bool rhs(double t, const double* U, double* dUdt) const;
@@ -123,6 +136,7 @@ public:
     bool rhs_internal_cache(double t, const double* V, double* dVdt) const;
     bool rhs_internal_reuse(double t, const double* V, double* dVdt, const unsigned char* changed) const;
     // As rhs_ghosted, in the internal unknowns; Vg holds cells [i0 - 2, i1 + 2) (ghost slots ignored).
+    // It admits any density (see "Below the floor" above): Newton iterates may cross n = 0.
     bool rhs_internal_ghosted(double t, const double* Vg, int i0, int i1, double* dVdt) const;
 
     // Step limit of the state of the most recent successful rhs() (a free by-product; same definition).
@@ -150,10 +164,12 @@ public:
 
 private:
     static constexpr int kPrim = 5; // reconstructed primitives per cell: n, w, T, Theta, p
-    bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt) const;
-    bool prepare(double t, double* Ug, int i0, int nloc) const;
+    bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const;
+    bool prepare(double t, double* Ug, int i0, int nloc, bool any_density = false) const;
     void face_total(int f, int i0, double* F) const;
-    bool to_primitive(const double* u, int cell, double t, Primitive& q) const;
+    bool to_primitive(const double* u, int cell, double t, Primitive& q, bool any_density) const;
+    // The density that a cell's velocity, temperature and closures see (see "Below the floor").
+    double state_density(double n) const { return std::max(n, n_floor_); }
     void face_flux(const Primitive& L, const Primitive& R, double pL, double pR, double c, double phiL, double phiR,
                    double* F) const;
     double phi(double n) const { return n > n_floor_ ? 1.0 - n_floor_ / n : 0.0; }

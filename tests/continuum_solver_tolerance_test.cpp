@@ -106,4 +106,22 @@ TEST(ContinuumTolerance, BedWithinRoundOffOfJammingKeepsEveryBackendsJacobian) {
     }
 }
 
+TEST(ContinuumTolerance, NewtonIteratesBelowZeroDensityDoNotStallCvode) {
+    // On this stretched frictional grid (coarse near-vacuum cells of several sigma above z' = 20) the
+    // Newton iterates of CVODE crossed n = 0 at t = 6.29 in the first cycle by 1e-9 .. 1e-7. While the
+    // right-hand side failed there, CVODE sat at steps of 1e-12: 32,469 steps, 9,003 rejected, for these
+    // two cycles (5.3 s). With the continuous extension below the floor (fv_scheme.hpp) it takes 1,479
+    // steps, 188 rejected (0.28 s).
+    const Scene s = load_scene("shock-frictional", {{"continuum.cells", "120"}, {"continuum.stretch", "16"},
+                                                    {"continuum.fine_height", "20"}, {"continuum.rtol", "1e-3"},
+                                                    {"continuum.atol", "1e-5"}, {"sampling.transient_cycles", "1"},
+                                                    {"sampling.cycles", "1"}, {"sampling.phases", "4"}});
+    Profile p;
+    ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
+    EXPECT_LT(p.stats.at("solver_steps"), 4000);
+    EXPECT_LT(p.stats.at("solver_rejected_steps"), 600);
+    EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+    EXPECT_GT(p.stats.at("min_density"), 0.0);
+}
+
 } // namespace

@@ -28,7 +28,9 @@ void check_common(const GridSpec& s, const char* grid) {
 }
 
 NamedRegistry<GridBuilder>& registry() {
-    static NamedRegistry<GridBuilder> r("continuum.grid", "grid", {{"uniform", &uniform_faces}, {"stretched", &stretched_faces}});
+    static NamedRegistry<GridBuilder> r("continuum.grid", "grid", {{"uniform", &uniform_faces}, {"stretched", &stretched_faces},
+                                                                 // starts stretched; solve() moves it (grid_adaptation.hpp)
+                                                                 {"adapted", &stretched_faces}});
     return r;
 }
 

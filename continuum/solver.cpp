@@ -12,6 +12,7 @@
 
 #include "continuum/closures.hpp"
 #include "continuum/fv_scheme.hpp"
+#include "continuum/grid_adaptation.hpp"
 #include "continuum/initial_state.hpp"
 #include "continuum/integrator.hpp"
 #include "continuum/limiters.hpp"
@@ -29,6 +30,7 @@ struct SampleEvent {
     int phase = -1;      // >= 0: profile at phase k
     int fine = -1;       // >= 0: node of fine bin b
     double weight = 0;   // quadrature weight of the node within its bin
+    bool monitor = false; // an instant of the adapted grid's monitor (grid_adaptation.hpp)
 };
 
 std::vector<SampleEvent> cycle_events(const Scene& s, int cycle) {
@@ -44,6 +46,25 @@ std::vector<SampleEvent> cycle_events(const Scene& s, int cycle) {
             ev.push_back({(cycle + (b + 0.5 * (1.0 + x[g])) / F) * T, -1, b, w[g]});
     std::sort(ev.begin(), ev.end(), [](const SampleEvent& a, const SampleEvent& b) { return a.t < b.t; });
     return ev;
+}
+
+std::vector<SampleEvent> monitor_events(const Scene& s, int cycle) {
+    std::vector<SampleEvent> ev;
+    for (int k = 0; k < adapt_phases; ++k) {
+        SampleEvent e{(cycle + static_cast<double>(k) / adapt_phases) * s.drive.period()};
+        e.monitor = true;
+        ev.push_back(e);
+    }
+    return ev;
+}
+
+void add_stats(SolverStats& a, const SolverStats& b) {
+    a.steps += b.steps;
+    a.rejected_steps += b.rejected_steps;
+    a.rhs_evals += b.rhs_evals;
+    a.jac_evals += b.jac_evals;
+    a.nonlinear_iters += b.nonlinear_iters;
+    a.linear_iters += b.linear_iters;
 }
 
 } // namespace
@@ -64,11 +85,15 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         throw std::invalid_argument(fmt::format("continuum: rtol = {} must be in (0, 1) and atol = {} positive", cs.rtol, cs.atol));
 
     const std::unique_ptr<Closure> closure = make_closure(scene);
-    const Semidiscretization sd(*closure, scheme_setup(scene));
+    SchemeSetup setup = scheme_setup(scene);
+    // The grid may move during the transient (continuum.grid = "adapted"): the scheme, the integrator
+    // and the sampler are rebuilt on the new grid, so they are held by pointer.
+    std::unique_ptr<Semidiscretization> sdp = std::make_unique<Semidiscretization>(*closure, setup);
+    const bool adaptive = cs.grid == "adapted";
     const double period = scene.drive.period();
     IntegratorSetup is;
     is.t0 = 0.0;
-    is.U0 = settled_slab(sd, SlabSpec{scene.depth()});
+    is.U0 = settled_slab(*sdp, SlabSpec{scene.depth()});
     is.rtol = cs.rtol;
     is.atol = cs.atol;
     is.cfl = cs.cfl;
@@ -79,10 +104,12 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     // and the impact must not be stepped over by a smooth free-flight stretch.
     is.dt_max = period / 50.0;
     is.dt_min = period * 1e-13;
-    const double mass0 = sd.mass(is.U0.data());
-    std::unique_ptr<TimeIntegrator> integ = make_integrator(cs.integrator, sd, is);
-
-    ProfileSampler sampler(scene, sd);
+    const double mass0 = sdp->mass(is.U0.data());
+    std::unique_ptr<TimeIntegrator> integ = make_integrator(cs.integrator, *sdp, is);
+    auto sampler = std::make_unique<ProfileSampler>(scene, *sdp);
+    SolverStats earlier; // of the integrators of earlier grids
+    int adaptations = 0;
+    GridMonitor monitor(setup.length);
     const int total_cycles = scene.sampling.transient_cycles + scene.sampling.cycles;
     const long max_steps_per_cycle = limits.max_steps_per_cycle;
     long steps_this_cycle = 0;
@@ -98,14 +125,14 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     auto worst_cell = [&](const std::vector<double>& V) {
         int worst = 0;
         double best = -1;
-        for (int i = 0; i < sd.cells(); ++i) {
-            const double nu = volume_fraction(V[static_cast<std::size_t>(i) * sd.dof()]);
+        for (int i = 0; i < sdp->cells(); ++i) {
+            const double nu = volume_fraction(V[static_cast<std::size_t>(i) * sdp->dof()]);
             if (nu > best) { best = nu; worst = i; }
         }
-        return "densest " + sd.describe_cell(V.data(), worst);
+        return "densest " + sdp->describe_cell(V.data(), worst);
     };
     auto fail = [&](const std::string& why) {
-        const std::string cell = sd.last_bad_state().found ? "last inadmissible state: " + sd.describe(sd.last_bad_state())
+        const std::string cell = sdp->last_bad_state().found ? "last inadmissible state: " + sdp->describe(sdp->last_bad_state())
                                                             : worst_cell(U);
         throw std::runtime_error(fmt::format("continuum solver ({}) failed in {}: {}; {}", cs.integrator,
                                              where(integ->time()), why, cell));
@@ -120,15 +147,15 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
             fail(fmt::format("more than {} steps in one cycle (step size {:.3g})", max_steps_per_cycle,
                              integ->time() - integ->previous_time()));
         integ->interpolate(integ->time(), U);
-        if (!sd.check(integ->time(), U.data()))
-            fail("an accepted step left an inadmissible state: " + sd.describe(sd.last_bad_state()));
-        for (int i = 0; i < sd.cells(); ++i) {
-            const Primitive q = sd.primitive(U.data(), i);
+        if (!sdp->check(integ->time(), U.data()))
+            fail("an accepted step left an inadmissible state: " + sdp->describe(sdp->last_bad_state()));
+        for (int i = 0; i < sdp->cells(); ++i) {
+            const Primitive q = sdp->primitive(U.data(), i);
             min_n = std::min(min_n, q.n);
             min_T = std::min(min_T, q.T);
             max_nu = std::max(max_nu, volume_fraction(q.n));
         }
-        const double drift = std::abs(sd.mass(U.data()) - mass0) / mass0;
+        const double drift = std::abs(sdp->mass(U.data()) - mass0) / mass0;
         max_drift = std::max(max_drift, drift);
         // Mass moves only between cells and no flux crosses wall or lid, so any drift beyond round-off
         // is a defect, never a result.
@@ -139,27 +166,52 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     for (cycle = 0; cycle < total_cycles; ++cycle) {
         steps_this_cycle = 0;
         const bool sampling = cycle >= scene.sampling.transient_cycles;
-        const std::vector<SampleEvent> ev = sampling ? cycle_events(scene, cycle) : std::vector<SampleEvent>{};
+        const bool adapt = adaptive && adapts_after_cycle(cycle + 1, scene.sampling.transient_cycles);
+        const std::vector<SampleEvent> ev = sampling ? cycle_events(scene, cycle)
+                                            : adapt  ? monitor_events(scene, cycle)
+                                                     : std::vector<SampleEvent>{};
         const double t_end = (cycle + 1) * period;
         std::size_t next = 0;
         for (;;) {
             for (; next < ev.size() && ev[next].t <= integ->time(); ++next) {
                 const SampleEvent& e = ev[next];
                 integ->interpolate(e.t, Ue);
-                if (e.phase >= 0) {
-                    if (!sd.check(e.t, Ue.data()))
-                        fail("the interpolated state at a sampling phase is inadmissible: " + sd.describe(sd.last_bad_state()));
-                    sampler.add_phase(e.phase, e.t, Ue.data());
+                if (e.monitor) {
+                    monitor.add(*sdp, Ue.data());
+                } else if (e.phase >= 0) {
+                    if (!sdp->check(e.t, Ue.data()))
+                        fail("the interpolated state at a sampling phase is inadmissible: " + sdp->describe(sdp->last_bad_state()));
+                    sampler->add_phase(e.phase, e.t, Ue.data());
                 } else {
-                    const double P = sd.wall_stress(Ue.data());
+                    const double P = sdp->wall_stress(Ue.data());
                     if (!std::isfinite(P)) fail("the plate stress is not finite at a sampling instant");
-                    sampler.add_pressure(e.fine, e.weight, P);
+                    sampler->add_pressure(e.fine, e.weight, P);
                 }
             }
             if (next == ev.size() && integ->time() >= t_end) break;
             take_step();
         }
-        if (sampling) sampler.end_cycle();
+        if (sampling) sampler->end_cycle();
+        if (adapt) {
+            // Move the faces to the monitor of this cycle and continue from the remapped state at t_end
+            // (grid_adaptation.hpp); the integrator restarts there.
+            integ->interpolate(t_end, U);
+            setup.faces = adapted_faces(monitor.z(), monitor.value(), setup.cells, setup.length);
+            monitor.clear();
+            auto sd_new = std::make_unique<Semidiscretization>(*closure, setup);
+            IntegratorSetup is_new = is;
+            is_new.t0 = t_end;
+            is_new.U0 = remap_conservative(*sdp, U.data(), setup.faces);
+            if (!sd_new->check(t_end, is_new.U0.data()))
+                fail("the state remapped onto the adapted grid is inadmissible: " + sd_new->describe(sd_new->last_bad_state()));
+            auto integ_new = make_integrator(cs.integrator, *sd_new, is_new);
+            add_stats(earlier, integ->stats());
+            integ = std::move(integ_new); // before the scheme it referenced goes
+            sdp = std::move(sd_new);
+            sampler = std::make_unique<ProfileSampler>(scene, *sdp);
+            U = is_new.U0;
+            ++adaptations;
+        }
         control.report(static_cast<double>(cycle + 1) / total_cycles);
     }
 
@@ -168,14 +220,15 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     p.scene = effective_toml(scene);
     p.scene_source = scene.source;
     p.granshock_version = GRANSHOCK_VERSION;
-    sampler.fill(p);
+    sampler->fill(p);
     for (const Field2* f : {&p.nu, &p.T, &p.w, &p.Theta})
         for (double v : f->v)
             if (!std::isfinite(v)) fail("a sampled profile value is not finite");
     for (double v : p.plate_pressure)
         if (!std::isfinite(v)) fail("a plate-pressure value is not finite");
 
-    const SolverStats st = integ->stats();
+    SolverStats st = earlier;
+    add_stats(st, integ->stats());
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     p.stats["solver_steps"] = static_cast<double>(st.steps);
     p.stats["solver_rejected_steps"] = static_cast<double>(st.rejected_steps);
@@ -190,16 +243,17 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     p.stats["cpu_seconds"] = cpu;
     p.stats["cpu_seconds_per_cycle"] = cpu / total_cycles;
     p.stats["cycles_total"] = total_cycles;
-    p.stats["cells"] = sd.cells();
-    p.stats["dz"] = sd.min_width(); // the finest cell (the only width on a uniform grid)
-    p.stats["dz_max"] = sd.max_width();
-    {
+    p.stats["cells"] = sdp->cells();
+    p.stats["dz"] = sdp->min_width(); // the finest cell (the only width on a uniform grid)
+    p.stats["dz_max"] = sdp->max_width();
+    if (adaptations == 0) { // a stretched (or uniform) grid's fine region; an adapted grid has none
         int fine = 0;
-        while (fine < sd.cells() && sd.width(fine) <= sd.min_width() * (1.0 + 1e-9)) ++fine;
+        while (fine < sdp->cells() && sdp->width(fine) <= sdp->min_width() * (1.0 + 1e-9)) ++fine;
         p.stats["fine_cells"] = fine;
-        p.stats["fine_height"] = sd.face(fine);
+        p.stats["fine_height"] = sdp->face(fine);
     }
-    p.stats["lid_height"] = sd.length();
+    p.stats["lid_height"] = sdp->length();
+    p.stats["grid_adaptations"] = adaptations;
     p.stats["mass_per_area"] = mass0;
     p.stats["mass_relative_drift"] = max_drift;
     p.stats["min_density"] = min_n;

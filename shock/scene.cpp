@@ -90,7 +90,7 @@ const std::vector<std::string> kPlateBc{"adiabatic", "inelastic"};
 const std::vector<std::string> kIntegrators{"sundials", "petsc", "explicit"};
 const std::vector<std::string> kLimiters{"minmod", "mc", "vanleer"};
 const std::vector<std::string> kExplicitSchemes{"ssprk3", "euler"};
-const std::vector<std::string> kGrids{"uniform", "stretched"};
+const std::vector<std::string> kGrids{"uniform", "stretched", "adapted"};
 
 const std::vector<KeySpec>& schema() {
     static const std::vector<KeySpec> s = [] {
@@ -415,7 +415,7 @@ Scene parse_scene(const std::string& text, const std::string& origin,
     c.limiter = get_str(kv, "continuum.limiter", "vanleer");
     c.cells = static_cast<int>(get_int(kv, "continuum.cells", 400));
     c.lid_height = get_num(kv, "continuum.lid_height", std::max(60.0, sm.z_max));
-    c.grid = get_str(kv, "continuum.grid", "stretched");
+    c.grid = get_str(kv, "continuum.grid", "adapted");
     c.fine_height = get_num(kv, "continuum.fine_height", 0.0);
     c.stretch = get_num(kv, "continuum.stretch", 4.0);
     if (c.fine_height >= c.lid_height)

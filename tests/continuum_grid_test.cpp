@@ -96,7 +96,7 @@ TEST(Grid, BadParametersAreClearErrors) {
         make_faces("graded", spec(10, 1, 0.5, 2));
         ADD_FAILURE() << "unknown grid accepted";
     } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("known: stretched, uniform"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("known: adapted, stretched, uniform"), std::string::npos) << e.what();
     }
 }
 
@@ -133,7 +133,7 @@ TEST(Grid, SceneKeysChooseTheGrid) {
     const Scene u = load_scene("shock-frictionless", {{"continuum.grid", "uniform"}});
     EXPECT_EQ(u.continuum.grid, "uniform");
     EXPECT_TRUE(scheme_setup(u).faces.empty());
-    EXPECT_EQ(load_scene("shock-frictionless").continuum.grid, "stretched"); // the default
+    EXPECT_EQ(load_scene("shock-frictionless").continuum.grid, "adapted"); // the default (starts stretched: grid_adaptation.hpp)
     const Scene s = load_scene("shock-frictionless", {{"continuum.cells", "120"}});
     EXPECT_EQ(s.continuum.fine_height, 0.0); // derived
     EXPECT_NEAR(default_fine_height(s), 19.70 + 2.0 * s.depth(), 0.1);

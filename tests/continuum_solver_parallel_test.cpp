@@ -27,7 +27,8 @@ using namespace granshock;
 
 Profile parallel_case() {
     const Scene s = load_scene("shock-frictionless", {{"continuum.integrator", "petsc"}, {"continuum.cells", "80"},
-                                                      {"sampling.transient_cycles", "0"}, {"sampling.cycles", "1"},
+                                                      // two transient cycles: the grid adapts once, on every rank alike
+                                                      {"sampling.transient_cycles", "2"}, {"sampling.cycles", "1"},
                                                       {"sampling.phases", "8"}, {"sampling.fine_phases", "40"}});
     return continuum::solve(s, RunControl{});
 }
@@ -74,6 +75,7 @@ TEST(ContinuumParallel, TwoRanksReproduceSerial) {
         // Worker mode, inside mpiexec: every rank solves; rank 0 writes.
         const Profile p = parallel_case();
         ASSERT_EQ(p.stats.at("mpi_ranks"), 2.0);
+        ASSERT_EQ(p.stats.at("grid_adaptations"), 1.0);
         if (continuum::petsc_rank() == 0) {
             std::FILE* f = std::fopen(out, "w");
             ASSERT_NE(f, nullptr);

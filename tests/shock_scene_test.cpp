@@ -128,7 +128,7 @@ TEST(Scene, DefaultsAreFilledIn) {
     EXPECT_EQ(s.continuum.closure, "bougie");
     EXPECT_EQ(s.continuum.friction, "effective-restitution"); // grains are frictional
     EXPECT_GE(s.continuum.lid_height, 60.0);
-    EXPECT_EQ(s.continuum.grid, "stretched");
+    EXPECT_EQ(s.continuum.grid, "adapted");
     EXPECT_EQ(s.continuum.limiter, "vanleer");
     EXPECT_EQ(s.continuum.max_order, 5);
     EXPECT_EQ(s.source, kBase);

@@ -160,7 +160,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         // Mass moves only between cells and no flux crosses wall or lid, so any drift beyond round-off
         // is a defect, never a result.
         if (drift > 1e-9) fail(fmt::format("total mass drifted by a relative {:.3g}", drift));
-        if (observer) observer(integ->time(), U);
+        if (observer) observer(integ->time(), U, *sdp);
     };
 
     for (cycle = 0; cycle < total_cycles; ++cycle) {

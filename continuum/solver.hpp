@@ -19,6 +19,7 @@
 #include <functional>
 #include <vector>
 
+#include "continuum/fv_scheme.hpp"
 #include "shock/profile.hpp"
 #include "shock/run_control.hpp"
 #include "shock/scene.hpp"
@@ -26,8 +27,9 @@
 namespace granshock::continuum {
 
 // Optional observer of every accepted step (tests: mass at every step, admissibility throughout).
-// Receives the time and the full conserved state (cell-major).
-using StepObserver = std::function<void(double t, const std::vector<double>& U)>;
+// Receives the time, the full conserved state (cell-major) and the scheme it lives on: an adapted grid
+// (continuum.grid = "adapted") moves its faces during the transient, so widths come from sd.
+using StepObserver = std::function<void(double t, const std::vector<double>& U, const Semidiscretization& sd)>;
 
 // Safety limits of a run (not physics; the scene does not set them).
 struct SolveLimits {

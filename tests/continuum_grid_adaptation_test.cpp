@@ -211,8 +211,20 @@ TEST(GridAdaptation, ARunAdaptsItsGridAndKeepsItsMass) {
                                                     {"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"},
                                                     {"sampling.transient_cycles", "2"}, {"sampling.cycles", "1"},
                                                     {"sampling.phases", "4"}});
+    // The observer sees each state with the scheme it lives on: the mass from that grid's widths is the
+    // layer's at every step, across the adaptation.
+    double worst = 0.0, first_face = -1.0;
+    int grids = 0;
     Profile p;
-    ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
+    ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}, [&](double, const std::vector<double>& U, const Semidiscretization& sd) {
+        if (sd.face(1) != first_face) {
+            first_face = sd.face(1);
+            ++grids;
+        }
+        worst = std::max(worst, std::abs(sd.mass(U.data()) - s.depth()) / s.depth());
+    }));
+    EXPECT_EQ(grids, 2);
+    EXPECT_LT(worst, 1e-13);
     EXPECT_EQ(p.stats.at("grid_adaptations"), 1.0);
     EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
     EXPECT_GT(p.stats.at("min_temperature"), 0.0);

@@ -162,7 +162,8 @@ TEST(Grid, ShockRunOnStretchedGridKeepsMassExact) {
     double h_mass = 0; // mass per area of the run, sum n_i h_i, checked at every accepted step
     double worst = 0;
     long steps = 0;
-    const Profile p = solve(scene, RunControl{}, [&](double, const std::vector<double>& U) {
+    const Profile p = solve(scene, RunControl{}, [&](double, const std::vector<double>& U, const Semidiscretization& sd) {
+        EXPECT_EQ(sd.face(1), ss.faces[1]); // a stretched grid does not move
         double m = 0;
         for (int i = 0; i < 100; ++i) m += U[static_cast<std::size_t>(i) * 3] * (ss.faces[i + 1] - ss.faces[i]);
         if (steps++ == 0) h_mass = m;

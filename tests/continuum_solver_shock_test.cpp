@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "continuum/closures.hpp"
-#include "continuum/scheme_setup.hpp"
 #include "continuum/solver.hpp"
 #include "shock/scene.hpp"
 
@@ -30,12 +29,8 @@ Profile run(const std::string& scene_name, const std::string& integrator, int ce
         {"sampling.fine_phases", "50"}, {"continuum.rtol", "1e-5"}, {"continuum.atol", "1e-7"}};
     ov.insert(ov.end(), extra.begin(), extra.end());
     const Scene s = load_scene(scene_name, ov);
-    // Cell widths of the scene's grid (stretched by default), for the mass.
-    const std::vector<double> faces = continuum::scheme_setup(s).faces;
-    std::vector<double> h(static_cast<std::size_t>(cells), s.continuum.lid_height / cells);
-    if (!faces.empty())
-        for (int i = 0; i < cells; ++i) h[static_cast<std::size_t>(i)] = faces[static_cast<std::size_t>(i) + 1] - faces[static_cast<std::size_t>(i)];
-    return continuum::solve(s, RunControl{}, [&](double, const std::vector<double>& U) {
+    // The mass from the widths of the grid the state lives on (an adapted grid moves).
+    return continuum::solve(s, RunControl{}, [&](double, const std::vector<double>& U, const continuum::Semidiscretization& sd) {
         const int d = static_cast<int>(U.size()) / cells;
         double m = 0;
         for (int i = 0; i < cells; ++i) {
@@ -45,7 +40,7 @@ Profile run(const std::string& scene_name, const std::string& integrator, int ce
             watch.min_n = std::min(watch.min_n, u[0]);
             watch.min_T = std::min(watch.min_T, T);
             watch.max_nu = std::max(watch.max_nu, continuum::volume_fraction(u[0]));
-            m += u[0] * h[static_cast<std::size_t>(i)];
+            m += u[0] * sd.width(i);
         }
         if (watch.mass0 < 0) watch.mass0 = s.depth();
         watch.max_drift = std::max(watch.max_drift, std::abs(m - watch.mass0) / watch.mass0);

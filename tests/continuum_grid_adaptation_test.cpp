@@ -70,7 +70,9 @@ TEST(GridAdaptation, CellsGatherWhereTheMonitorPeaksAndStaySmooth) {
         const double c = 0.5 * (f[i] + f[i + 1]);
         if (std::abs(c - 10.0) < 1.0) near = std::min(near, h[i]);
         if (c > 40.0) far = std::max(far, h[i]);
-        if (i > 0) EXPECT_LE(std::max(h[i] / h[i - 1], h[i - 1] / h[i]), adapt_max_ratio * (1 + 1e-12)) << i;
+        if (i > 0) {
+            EXPECT_LE(std::max(h[i] / h[i - 1], h[i - 1] / h[i]), adapt_max_ratio * (1 + 1e-12)) << i;
+        }
     }
     // Monitor 1.1 at the front against 0.1 far away: up to 11x finer there, less where smoothing binds.
     EXPECT_LT(near * 5.0, far);

@@ -168,17 +168,20 @@ bool Semidiscretization::rhs_internal(double t, const double* V, double* dVdt) c
     return rhs_internal_ghosted(t, pad_.data(), 0, M_, dVdt);
 }
 
-bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primitive& q, bool any_density) const {
+bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primitive& q, bool iterate) const {
     q.n = state_density(u[0]);
     const bool finite = std::isfinite(u[0]) && std::isfinite(u[1]) && std::isfinite(u[2]) &&
                         (dof_ == 3 || std::isfinite(u[3]));
     const char* what = nullptr;
     if (!finite) what = "non-finite value";
-    else if (!any_density && !(u[0] > 0.0)) what = "n <= 0";
+    else if (!iterate && !(u[0] > 0.0)) what = "n <= 0";
     else {
         q.w = u[1] / q.n;
         q.T = (u[2] - 0.5 * u[1] * q.w) / (1.5 * q.n);
         q.Theta = dof_ == 4 ? u[3] / (1.5 * q.n) : 0.0;
+        // A Newton iterate's rotational energy slightly below zero (a near-vacuum cell) is read as none,
+        // continuously, instead of failing the iterate (see "Below the floor" in the header).
+        if (iterate && q.Theta < 0.0) q.Theta = 0.0;
         if (!(q.T > 0.0)) what = "T <= 0";
         else if (!(volume_fraction(q.n) < nu_max)) what = "nu >= nu_max";
         else if (q.Theta < 0.0) what = "Theta < 0";
@@ -234,13 +237,13 @@ void Semidiscretization::face_flux(const Primitive& L, const Primitive& R, doubl
     }
 }
 
-bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const {
+bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const {
     if (i1 - i0 < 2 || i0 < 0 || i1 > M_)
         throw std::logic_error(fmt::format("rhs_ghosted: bad cell range [{}, {})", i0, i1));
     // The closures throw std::domain_error outside their domain. The checks below keep every state
     // they see admissible, so a throw is unexpected; it still only means "this step was too long".
     try {
-        return rhs_core(t, Ug, i0, i1, dUdt, any_density);
+        return rhs_core(t, Ug, i0, i1, dUdt, iterate);
     } catch (const std::domain_error& e) {
         bad_.found = true;
         bad_.cell = -1;
@@ -257,7 +260,7 @@ bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, doubl
 // instead of re-evaluating the equation of state at each face state, and bound the face states' sound
 // speed by the largest cell value of the four cells the two face states were reconstructed from
 // (c^2 grows with n and T, and the TVD face values lie within those cells' range).
-bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool any_density) const {
+bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool iterate) const {
     const int d = dof_;
     for (int j = 0; j < nloc; ++j) {
         const int g = i0 - 2 + j;
@@ -305,7 +308,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool an
             csound_[j] = ccs_[j];
             continue;
         }
-        if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q, any_density)) return false;
+        if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q, iterate)) return false;
         const Coefficients c = closure_.eval(q.n, q.T);
         const double c2 = sound_speed_identity_ ? c.dp_dn + c.dp_dT * 2.0 * c.p / (3.0 * q.n * q.n)
                                                 : closure_.sound_speed2(q.n, q.T);
@@ -440,10 +443,10 @@ void Semidiscretization::face_total(int f, int i0, double* F) const {
     }
 }
 
-bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const {
+bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const {
     const int d = dof_;
     const int nloc = i1 - i0 + 4; // slots, slot j <-> cell i0 - 2 + j
-    if (!prepare(t, Ug, i0, nloc, any_density)) return false;
+    if (!prepare(t, Ug, i0, nloc, iterate)) return false;
     flux_.resize(static_cast<std::size_t>(nloc) * 4);
     for (int f = i0; f <= i1; ++f) face_total(f, i0, &flux_[static_cast<std::size_t>(f - i0) * 4]);
     // Divergence and sources.

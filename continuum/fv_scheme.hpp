@@ -38,11 +38,14 @@
 // is continuous at n = n_floor and defined for every n, also n <= 0. Why: with atol >> n_floor the
 // implicit integrators do not resolve the floor, and their Newton iterates cross n = 0 in coarse
 // near-vacuum cells by 1e-9 .. 1e-7; a right-hand side that failed there made CVODE sit at steps of
-// 1e-12 for tens of thousands of steps on some frictional grids (README). Accepted states still need
-// n > 0 (check(), the integrators' projections and domain checks).
+// 1e-12 for tens of thousands of steps on some frictional grids (README). The same holds for the
+// rotational energy of the two-temperature model: an iterate's Theta < 0 (-5e-12 in a falling
+// near-vacuum cell of the main job's frictional run on the adapted grid, where CVODE then gave up with
+// repeated right-hand-side errors) is read as Theta = 0. Accepted states still need n > 0 and
+// Theta >= 0 (check(), the integrators' projections, constraints and domain checks).
 //
-// Admissibility: every right-hand-side evaluation checks n > 0 (unless told that any density is
-// admissible: the implicit integrators' internal right-hand side), T > 0, Theta >= 0, nu < nu_max and
+// Admissibility: every right-hand-side evaluation checks n > 0 and Theta >= 0 (unless it evaluates a
+// Newton iterate: the implicit integrators' internal right-hand side, see above), T > 0, nu < nu_max and
 // finiteness in every cell it reads. A violation makes rhs() return false (recoverable: the integrators
 // shorten the step) and is recorded in last_bad_state() for the error message of an unrecoverable
 // failure.
@@ -114,7 +117,7 @@ public:
     // states. dUdt receives cells [i0, i1). Deterministic and independent of the partition: a face's
     // flux is the same function of the same values whichever side computes it (so parallel = serial).
     // Returns false (dUdt unspecified) if a state it reads is inadmissible.
-    bool rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density = false) const;
+    bool rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate = false) const;
 
     // The whole grid (serial use).
     bool rhs(double t, const double* U, double* dUdt) const;
@@ -136,7 +139,7 @@ public:
     bool rhs_internal_cache(double t, const double* V, double* dVdt) const;
     bool rhs_internal_reuse(double t, const double* V, double* dVdt, const unsigned char* changed) const;
     // As rhs_ghosted, in the internal unknowns; Vg holds cells [i0 - 2, i1 + 2) (ghost slots ignored).
-    // It admits any density (see "Below the floor" above): Newton iterates may cross n = 0.
+    // It evaluates Newton iterates: any density and Theta < 0 are admitted (see "Below the floor" above).
     bool rhs_internal_ghosted(double t, const double* Vg, int i0, int i1, double* dVdt) const;
 
     // Step limit of the state of the most recent successful rhs() (a free by-product; same definition).
@@ -164,10 +167,10 @@ public:
 
 private:
     static constexpr int kPrim = 5; // reconstructed primitives per cell: n, w, T, Theta, p
-    bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool any_density) const;
-    bool prepare(double t, double* Ug, int i0, int nloc, bool any_density = false) const;
+    bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const;
+    bool prepare(double t, double* Ug, int i0, int nloc, bool iterate = false) const;
     void face_total(int f, int i0, double* F) const;
-    bool to_primitive(const double* u, int cell, double t, Primitive& q, bool any_density) const;
+    bool to_primitive(const double* u, int cell, double t, Primitive& q, bool iterate) const;
     // The density that a cell's velocity, temperature and closures see (see "Below the floor").
     double state_density(double n) const { return std::max(n, n_floor_); }
     void face_flux(const Primitive& L, const Primitive& R, double pL, double pR, double c, double phiL, double phiR,

@@ -238,6 +238,20 @@ TEST(GridAdaptation, ARunAdaptsItsGridAndKeepsItsMass) {
     EXPECT_LT(p.stats.at("dz"), 0.8 * q.stats.at("dz"));
 }
 
+TEST(GridAdaptation, TheTwoTemperatureMainJobRunPassesItsFirstImpactOnTheAdaptedGrid) {
+    // The main job's two-temperature run (400 cells, default tolerances) stopped in its second cycle on the
+    // adapted grid: a Newton iterate's rotational energy of -5e-12 in a falling near-vacuum cell failed
+    // every right-hand side (CV_REPTD_RHSFUNC_ERR at t = 13.455). Such an iterate now reads Theta = 0.
+    const Scene s = load_scene("shock-frictional", {{"continuum.friction", "two-temperature"},
+                                                    {"sampling.transient_cycles", "2"}, {"sampling.cycles", "1"},
+                                                    {"sampling.phases", "4"}});
+    Profile p;
+    ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
+    EXPECT_EQ(p.stats.at("grid_adaptations"), 1.0);
+    EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+    EXPECT_GT(p.stats.at("min_temperature"), 0.0);
+}
+
 TEST(GridAdaptation, WithoutTwoTransientCyclesTheRunKeepsItsStartingGrid) {
     // Adapting needs a cycle to measure and a cycle after it to settle; with fewer transient cycles the
     // run stays on the stretched grid it starts from, and says so in its stats.

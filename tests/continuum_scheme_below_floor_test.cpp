@@ -111,4 +111,45 @@ TEST_P(BelowFloor, AcceptedStatesAndTheExplicitRightHandSideStillNeedPositiveDen
 
 INSTANTIATE_TEST_SUITE_P(Scenes, BelowFloor, ::testing::Values("shock-frictionless", "shock-frictional"));
 
+TEST(BelowFloorRotation, ANewtonIteratesNegativeRotationalEnergyIsReadAsNone) {
+    // Two-temperature friction: the unknown (3/2) n Theta of a near-vacuum cell slightly below zero in a
+    // Newton iterate (seen: Theta = -5e-12 at n = 3.8e-6, falling at w = -9.9) gives the right-hand side
+    // of Theta = 0, bitwise, while an accepted state with it is still inadmissible.
+    const std::unique_ptr<Closure> closure =
+        make_closure(load_scene("shock-frictional", {{"continuum.friction", "two-temperature"}}));
+    SchemeSetup s;
+    s.cells = kCells;
+    s.length = 40.0;
+    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
+    s.limiter = find_limiter("vanleer");
+    s.gravity = [](double) { return -1.0; };
+    const Semidiscretization sd(*closure, s);
+    ASSERT_EQ(sd.dof(), 4);
+    std::vector<double> V(static_cast<std::size_t>(sd.size()));
+    for (int i = 0; i < kCells; ++i) {
+        const double n = i < 24 ? 0.6 : 2.0 * s.n_floor, w = i < 24 ? 0.2 : -9.9, T = i < 24 ? 1.0 : 3.5e-3;
+        V[i * 4] = n;
+        V[i * 4 + 1] = n * w;
+        V[i * 4 + 2] = 1.5 * n * T;
+        V[i * 4 + 3] = 0.3 * 1.5 * n * T;
+    }
+    auto rhs_with_rotation = [&](double R, bool* ok) {
+        std::vector<double> W = V, f(W.size(), 0.0);
+        W[kVacuum * 4 + 3] = R;
+        *ok = sd.rhs_internal(0.0, W.data(), f.data());
+        return f;
+    };
+    bool ok0 = false, ok1 = false;
+    const std::vector<double> at_zero = rhs_with_rotation(0.0, &ok0), below = rhs_with_rotation(-1.5 * 2.0 * s.n_floor * 5e-12, &ok1);
+    ASSERT_TRUE(ok0);
+    ASSERT_TRUE(ok1) << sd.describe(sd.last_bad_state());
+    EXPECT_EQ(below, at_zero);
+    std::vector<double> W = V, U(V.size()), f(V.size());
+    W[kVacuum * 4 + 3] = -1e-12;
+    sd.to_conserved(W.data(), U.data(), kCells);
+    EXPECT_FALSE(sd.check(0.0, U.data()));
+    EXPECT_EQ(sd.last_bad_state().what, "Theta < 0");
+    EXPECT_FALSE(sd.rhs(0.0, U.data(), f.data()));
+}
+
 } // namespace

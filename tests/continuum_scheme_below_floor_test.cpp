@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "continuum/closures.hpp"
@@ -27,8 +28,8 @@ struct Fixture {
     std::unique_ptr<Semidiscretization> sd;
     std::vector<double> V; // internal unknowns (n, n w, 3/2 n T [, 3/2 n Theta])
 
-    explicit Fixture(const char* scene_name) {
-        closure = make_closure(load_scene(scene_name));
+    explicit Fixture(const char* scene_name, const std::vector<std::pair<std::string, std::string>>& o = {}) {
+        closure = make_closure(load_scene(scene_name, o));
         SchemeSetup s;
         s.cells = kCells;
         s.length = 40.0;
@@ -115,19 +116,13 @@ TEST(BelowFloorRotation, ANewtonIteratesNegativeRotationalEnergyIsReadAsNone) {
     // Two-temperature friction: the unknown (3/2) n Theta of a near-vacuum cell slightly below zero in a
     // Newton iterate (seen: Theta = -5e-12 at n = 3.8e-6, falling at w = -9.9) gives the right-hand side
     // of Theta = 0, bitwise, while an accepted state with it is still inadmissible.
-    const std::unique_ptr<Closure> closure =
-        make_closure(load_scene("shock-frictional", {{"continuum.friction", "two-temperature"}}));
-    SchemeSetup s;
-    s.cells = kCells;
-    s.length = 40.0;
-    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
-    s.limiter = find_limiter("vanleer");
-    s.gravity = [](double) { return -1.0; };
-    const Semidiscretization sd(*closure, s);
+    Fixture fx("shock-frictional", {{"continuum.friction", "two-temperature"}});
+    const Semidiscretization& sd = *fx.sd;
     ASSERT_EQ(sd.dof(), 4);
-    std::vector<double> V(static_cast<std::size_t>(sd.size()));
-    for (int i = 0; i < kCells; ++i) {
-        const double n = i < 24 ? 0.6 : 2.0 * s.n_floor, w = i < 24 ? 0.2 : -9.9, T = i < 24 ? 1.0 : 3.5e-3;
+    const double nf = sd.n_floor();
+    std::vector<double>& V = fx.V;
+    for (int i = 24; i < kCells; ++i) { // falling, cold near-vacuum above the layer
+        const double n = 2.0 * nf, w = -9.9, T = 3.5e-3;
         V[i * 4] = n;
         V[i * 4 + 1] = n * w;
         V[i * 4 + 2] = 1.5 * n * T;
@@ -140,7 +135,7 @@ TEST(BelowFloorRotation, ANewtonIteratesNegativeRotationalEnergyIsReadAsNone) {
         return f;
     };
     bool ok0 = false, ok1 = false;
-    const std::vector<double> at_zero = rhs_with_rotation(0.0, &ok0), below = rhs_with_rotation(-1.5 * 2.0 * s.n_floor * 5e-12, &ok1);
+    const std::vector<double> at_zero = rhs_with_rotation(0.0, &ok0), below = rhs_with_rotation(-1.5 * 2.0 * nf * 5e-12, &ok1);
     ASSERT_TRUE(ok0);
     ASSERT_TRUE(ok1) << sd.describe(sd.last_bad_state());
     EXPECT_EQ(below, at_zero);

@@ -1,6 +1,7 @@
 // The continuum stability sweep (issue 4, "Stability"), small version: the extreme cases of the sweep
-// for two cycles each with the default scheme (stretched grid, vanleer). The full sweep, 200 cycles
-// per case, is `granshock bench continuum-stress`.
+// for three cycles each with the default scheme (vanleer; the adapted grid, which adapts once, after the
+// first of the two transient cycles). The full sweep, 200 cycles per case, is `granshock bench
+// continuum-stress`.
 #include <gtest/gtest.h>
 
 #include <stdexcept>
@@ -16,6 +17,7 @@ namespace {
 TEST(StressContinuum, ExtremeCasesStayAdmissible) {
     gv::StressOptions o;
     o.cases = {"gamma=8", "fstar=1", "e0=0.3", "H=2", "H=20", "cells=60", "frictional,two-temperature"};
+    o.transient_cycles = 2;
     const auto res = gv::stress_continuum(o);
     ASSERT_EQ(res.size(), o.cases.size());
     for (const auto& r : res) {

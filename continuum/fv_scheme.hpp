@@ -91,6 +91,9 @@ using ExtraSource = std::function<void(double t, int cell, double* out)>;
 class Semidiscretization {
 public:
     static constexpr int stencil_width = 2; // cells each side a cell's right-hand side depends on
+    // Cells apart whose unknowns a difference Jacobian may perturb at once: no cell's right-hand side
+    // reads two of them.
+    static constexpr int colour_period = 2 * stencil_width + 1;
 
     Semidiscretization(const Closure& closure, SchemeSetup setup);
 

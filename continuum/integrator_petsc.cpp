@@ -287,10 +287,13 @@ private:
         // cost as much as the right-hand sides).
         std::vector<double>& dq = dq_;
         dq.resize(static_cast<std::size_t>(xm_ * d * d)); // every entry that is read is written first
+        // The first cell at or above `from` of colour c0 (cell % fd_period == c0).
+        auto first_of_colour = [](PetscInt c0, PetscInt from) {
+            return from + ((c0 - from % fd_period) + fd_period) % fd_period;
+        };
         // The perturbed cell of colour c0 within the stencil of owned cell xs_ + i (-1 if none).
         auto column_cell = [&](PetscInt c0, PetscInt i) {
-            const PetscInt lo = xs_ + i - Semidiscretization::stencil_width;
-            const PetscInt c = lo + ((c0 - lo % fd_period) + fd_period) % fd_period;
+            const PetscInt c = first_of_colour(c0, xs_ + i - Semidiscretization::stencil_width);
             return c >= 0 && c < M ? c : PetscInt{-1};
         };
         for (PetscInt c0 = 0; c0 < fd_period; ++c0) {
@@ -298,8 +301,7 @@ private:
                 PetscCall(VecCopy(U, Up_));
                 PetscScalar* up;
                 PetscCall(VecGetArray(Up_, &up));
-                for (PetscInt cell = xs_ + ((c0 - xs_ % fd_period) + fd_period) % fd_period; cell < xs_ + xm_;
-                     cell += fd_period)
+                for (PetscInt cell = first_of_colour(c0, xs_); cell < xs_ + xm_; cell += fd_period)
                     up[(cell - xs_) * d + k] += increment(cell, k);
                 PetscCall(VecRestoreArray(Up_, &up));
                 PetscCall(evaluate(t, Up_, Fp_));
@@ -417,7 +419,7 @@ private:
     Mat J_ = nullptr, Jrhs_ = nullptr; // Newton matrix (TS shifts it) and the cached right-hand side Jacobian
     bool want_fresh_ = true, have_jrhs_ = false;
     double factored_dt_ = 0; // step size the current Newton matrix was formed with
-    static constexpr PetscInt fd_period = 2 * Semidiscretization::stencil_width + 1; // cells between same colours
+    static constexpr PetscInt fd_period = Semidiscretization::colour_period; // cells between same colours
     Vec F0_ = nullptr, Fp_ = nullptr, Up_ = nullptr, Ul_ = nullptr; // the difference Jacobian's work vectors
     std::vector<double> dq_;
     PetscInt xs_ = 0, xm_ = 0;

@@ -195,7 +195,7 @@ private:
         const Semidiscretization& sd = self->sd_;
         const sunindextype N = sd.size();
         const int d = sd.dof(), M = sd.cells();
-        constexpr int sw = Semidiscretization::stencil_width, period = 2 * sw + 1;
+        constexpr int sw = Semidiscretization::stencil_width, period = Semidiscretization::colour_period;
         const double* yd = N_VGetArrayPointer(y);
         const double* f0 = N_VGetArrayPointer(fy);
         if (CVodeGetErrWeights(self->mem_, ewt_tmp) < 0) return -1;

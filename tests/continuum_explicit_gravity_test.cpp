@@ -16,6 +16,7 @@
 #include "continuum/fv_scheme.hpp"
 #include "continuum/integrator.hpp"
 #include "continuum/limiters.hpp"
+#include "continuum_test_setup.hpp"
 #include "shock/scene.hpp"
 
 namespace {
@@ -33,12 +34,7 @@ OneStep one_step(const std::string& scheme) {
     const Scene scene = load_scene("shock-frictionless", {{"continuum.restitution", "constant"},
                                                           {"grain_grain.e0", "1.0"}, {"grain_wall.e0", "1.0"}});
     const std::unique_ptr<Closure> closure = make_closure(scene);
-    SchemeSetup s;
-    s.cells = 40;
-    s.length = 20.0;
-    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
-    s.limiter = find_limiter("vanleer");
-    s.gravity = [](double) { return -2.7; };
+    const SchemeSetup s = test_support::scheme_setup_for_test(40, 20.0, -2.7);
     const Semidiscretization sd(*closure, s);
     const int d = sd.dof();
     IntegratorSetup is;

@@ -17,6 +17,7 @@
 #include "continuum/grid_adaptation.hpp"
 #include "continuum/limiters.hpp"
 #include "continuum/solver.hpp"
+#include "continuum_test_setup.hpp"
 #include "shock/scene.hpp"
 
 namespace {
@@ -114,14 +115,8 @@ struct Scheme {
     std::unique_ptr<Semidiscretization> sd;
     Scheme(const char* scene, std::vector<double> faces, double L) {
         closure = make_closure(load_scene(scene));
-        SchemeSetup s;
-        s.cells = static_cast<int>(faces.size()) - 1;
-        s.length = L;
-        s.faces = std::move(faces);
-        s.n_floor = 1e-6 * 6.0 / std::numbers::pi;
-        s.limiter = find_limiter("vanleer");
-        s.gravity = [](double) { return -1.0; };
-        sd = std::make_unique<Semidiscretization>(*closure, s);
+        const int cells = static_cast<int>(faces.size()) - 1;
+        sd = std::make_unique<Semidiscretization>(*closure, test_support::scheme_setup_for_test(cells, L, -1.0, "vanleer", std::move(faces)));
     }
 };
 

@@ -14,6 +14,7 @@
 #include "continuum/closures.hpp"
 #include "continuum/fv_scheme.hpp"
 #include "continuum/limiters.hpp"
+#include "continuum_test_setup.hpp"
 #include "shock/scene.hpp"
 
 namespace {
@@ -30,12 +31,7 @@ struct Fixture {
 
     explicit Fixture(const char* scene_name, const std::vector<std::pair<std::string, std::string>>& o = {}) {
         closure = make_closure(load_scene(scene_name, o));
-        SchemeSetup s;
-        s.cells = kCells;
-        s.length = 40.0;
-        s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
-        s.limiter = find_limiter("vanleer");
-        s.gravity = [](double) { return -1.0; };
+        const SchemeSetup s = test_support::scheme_setup_for_test(kCells, 40.0);
         sd = std::make_unique<Semidiscretization>(*closure, s);
         const int d = sd->dof();
         V.assign(static_cast<std::size_t>(sd->size()), 0.0);

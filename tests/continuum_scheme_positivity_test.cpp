@@ -13,6 +13,7 @@
 #include "continuum/fv_scheme.hpp"
 #include "continuum/limiters.hpp"
 #include "continuum/solver.hpp"
+#include "continuum_test_setup.hpp"
 #include "shock/run_control.hpp"
 #include "shock/scene.hpp"
 
@@ -27,13 +28,7 @@ using namespace granshock::continuum;
 double worst_relative_loss(const std::string& limiter, double T0, double a) {
     const Scene scene = load_scene("shock-frictionless", {});
     const std::unique_ptr<Closure> closure = make_closure(scene);
-    SchemeSetup s;
-    s.cells = 40;
-    s.length = 20.0;
-    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
-    s.limiter = find_limiter(limiter);
-    s.gravity = [](double) { return -1.0; };
-    const Semidiscretization sd(*closure, s);
+    const Semidiscretization sd(*closure, test_support::scheme_setup_for_test(40, 20.0, -1.0, limiter));
     const int d = sd.dof();
     std::vector<double> V(static_cast<std::size_t>(sd.size())), dV(V.size());
     const double n = 1e-3;

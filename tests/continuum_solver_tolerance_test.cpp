@@ -14,6 +14,7 @@
 #include "continuum/integrator.hpp"
 #include "continuum/limiters.hpp"
 #include "continuum/solver.hpp"
+#include "continuum_test_setup.hpp"
 #include "shock/scene.hpp"
 
 namespace {
@@ -73,12 +74,7 @@ TEST(ContinuumTolerance, BedWithinRoundOffOfJammingKeepsEveryBackendsJacobian) {
     // backend perturbs it downwards instead, so both take their steps.
     const Scene scene = load_scene("shock-frictionless", {});
     const std::unique_ptr<continuum::Closure> closure = continuum::make_closure(scene);
-    continuum::SchemeSetup s;
-    s.cells = 40;
-    s.length = 40.0;
-    s.n_floor = 1e-6 * 6.0 / 3.141592653589793;
-    s.limiter = continuum::find_limiter("vanleer");
-    s.gravity = [](double) { return -1.0; };
+    const continuum::SchemeSetup s = continuum::test_support::scheme_setup_for_test(40, 40.0);
     const continuum::Semidiscretization sd(*closure, s);
     const double n_jam = continuum::nu_max / continuum::volume_fraction(1.0);
     continuum::IntegratorSetup is;

@@ -27,10 +27,12 @@ void check_common(const GridSpec& s, const char* grid) {
         throw std::invalid_argument(fmt::format("continuum.grid = \"{}\": the lid height {} must be positive and finite", grid, s.length));
 }
 
+std::vector<double> stretched_faces_of(const GridSpec& s, const char* grid);
+
 NamedRegistry<GridBuilder>& registry() {
     static NamedRegistry<GridBuilder> r("continuum.grid", "grid", {{"uniform", &uniform_faces}, {"stretched", &stretched_faces},
                                                                  // starts stretched; solve() moves it (grid_adaptation.hpp)
-                                                                 {"adapted", &stretched_faces}});
+                                                                 {"adapted", [](const GridSpec& s) { return stretched_faces_of(s, "adapted"); }}});
     return r;
 }
 
@@ -45,8 +47,14 @@ std::vector<double> uniform_faces(const GridSpec& s) {
     return z;
 }
 
-std::vector<double> stretched_faces(const GridSpec& s) {
-    check_common(s, "stretched");
+std::vector<double> stretched_faces(const GridSpec& s) { return stretched_faces_of(s, "stretched"); }
+
+namespace {
+
+// The stretched grid, its errors naming the grid the scene chose: "adapted" starts from it, and an
+// error that named "stretched" there would point at a key the user never set.
+std::vector<double> stretched_faces_of(const GridSpec& s, const char* grid) {
+    check_common(s, grid);
     const double L = s.length, hf = s.fine_height, S = s.stretch;
     if (!(hf > 0.0 && hf < L))
         throw std::invalid_argument(fmt::format("continuum.fine_height = {}: must lie between 0 and the lid height {}", hf, L));
@@ -63,8 +71,8 @@ std::vector<double> stretched_faces(const GridSpec& s) {
         return geometric_span(hf / m, std::pow(S, 1.0 / n), n);
     };
     if (!(span_at(1) >= target))
-        throw std::invalid_argument(fmt::format("continuum.grid = \"stretched\": {} cells cannot reach the lid at {} from a fine "
-                                                "region of height {} with a stretch of {} (raise continuum.stretch)", M, L, hf, S));
+        throw std::invalid_argument(fmt::format("continuum.grid = \"{}\": {} cells cannot reach the lid at {} from a fine "
+                                                "region of height {} with a stretch of {} (raise continuum.stretch)", grid, M, L, hf, S));
     int lo = 1, hi = M - 1;
     while (lo < hi) {
         const int mid = lo + (hi - lo + 1) / 2;
@@ -83,9 +91,9 @@ std::vector<double> stretched_faces(const GridSpec& s) {
     const double r = r1;
     // Neighbouring widths must vary smoothly for the second-order reconstruction (fv_scheme.hpp).
     if (r > max_neighbour_ratio)
-        throw std::invalid_argument(fmt::format("continuum.grid = \"stretched\": {} cells with a stretch of {} make neighbouring "
+        throw std::invalid_argument(fmt::format("continuum.grid = \"{}\": {} cells with a stretch of {} make neighbouring "
                                                 "cells differ by a factor {:.3g} (at most {}); use more cells or a smaller "
-                                                "continuum.stretch", M, S, r, max_neighbour_ratio));
+                                                "continuum.stretch", grid, M, S, r, max_neighbour_ratio));
     std::vector<double> z(static_cast<std::size_t>(M) + 1);
     for (int i = 0; i <= m; ++i) z[i] = i * dz;
     z[m] = hf;
@@ -98,9 +106,11 @@ std::vector<double> stretched_faces(const GridSpec& s) {
     // width changes by that much).
     z[M] = L;
     if (!(z[M] > z[M - 1]))
-        throw std::invalid_argument("continuum.grid = \"stretched\": the top cell degenerated (report this as a bug)");
+        throw std::invalid_argument(fmt::format("continuum.grid = \"{}\": the top cell degenerated (report this as a bug)", grid));
     return z;
 }
+
+} // namespace
 
 std::vector<double> make_faces(const std::string& name, const GridSpec& spec) { return registry().at(name)(spec); }
 

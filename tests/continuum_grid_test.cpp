@@ -151,6 +151,18 @@ TEST(Grid, SceneKeysChooseTheGrid) {
     EXPECT_THROW(load_scene("shock-frictionless", {{"continuum.stretch", "1"}}), SceneError);
     EXPECT_THROW(load_scene("shock-frictionless", {{"continuum.fine_height", "-1"}}), SceneError);
     EXPECT_THROW(load_scene("shock-frictionless", {{"continuum.fine_height", "100"}}), SceneError); // above the lid
+    // The adapted grid starts stretched; a starting grid it cannot build names the grid the scene chose.
+    for (const char* grid : {"adapted", "stretched"}) {
+        try {
+            scheme_setup(load_scene("shock-frictionless", {{"continuum.grid", grid}, {"continuum.cells", "10"},
+                                                           {"continuum.stretch", "1000"}}));
+            ADD_FAILURE() << grid << ": 10 cells with a stretch of 1000 cannot keep neighbouring widths within 1.2";
+        } catch (const std::exception& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(std::string("continuum.grid = \"") + grid + "\""), std::string::npos) << what;
+            EXPECT_NE(what.find("smaller continuum.stretch"), std::string::npos) << what;
+        }
+    }
 }
 
 TEST(Grid, ShockRunOnStretchedGridKeepsMassExact) {

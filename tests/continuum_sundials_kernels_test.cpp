@@ -155,8 +155,15 @@ void fill_band(SUNMatrix A, std::mt19937_64& rng, double diag_scale) {
 TEST(ContinuumSundialsKernels, BandLuAgreesWithTheLibraryAndSolvesTheSystem) {
     Ctx ctx;
     std::mt19937_64 rng(11);
-    const sunindextype n = 61, mu = 4, ml = 5;
+    // The solve carries the next unknown in a register; the shapes without a lower or an upper band
+    // and the 1 x 1 system are its edge cases. Small diagonals force row swaps.
+    struct Shape { sunindextype n, mu, ml; };
+    for (const Shape sh : {Shape{61, 4, 5}, Shape{48, 8, 8}, Shape{1, 0, 0}, Shape{9, 0, 3}, Shape{9, 3, 0}, Shape{2, 1, 1}})
     for (double diag : {1e-3, 1.0, 10.0}) {
+        const sunindextype n = sh.n, mu = sh.mu, ml = sh.ml;
+        // A triangular band with a small diagonal is too ill-conditioned for a residual test.
+        if ((mu == 0 || ml == 0) && diag < 1.0) continue;
+        SCOPED_TRACE(::testing::Message() << "n " << n << " mu " << mu << " ml " << ml);
         SUNMatrix A0 = SUNBandMatrix(n, mu, ml, ctx.c);
         fill_band(A0, rng, diag);
         SUNMatrix Al = SUNMatClone(A0), Af = SUNMatClone(A0);
@@ -180,7 +187,8 @@ TEST(ContinuumSundialsKernels, BandLuAgreesWithTheLibraryAndSolvesTheSystem) {
             xn = std::max(xn, std::abs(N_VGetArrayPointer(xl)[i]));
         }
         EXPECT_LT(res / bn, 1e-11) << "diag scale " << diag;
-        EXPECT_LT(dx / xn, 1e-10) << "diag scale " << diag;
+        // The same operations in the same order as the library's band LU: bitwise the same solution.
+        EXPECT_EQ(dx, 0.0) << "diag scale " << diag << ", relative " << dx / xn;
         // In place (x aliasing b), as CVODE calls it.
         N_VScale(1.0, b, r);
         ASSERT_EQ(SUNLinSolSolve(Lf, Af, r, r, 0.0), 0);

@@ -42,16 +42,16 @@ Runner add_bench_command(CLI::App& app) {
         ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "md-stress", "continuum-stress", "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", *quick, "Short measurements (smoke test)");
-    cmd->add_option("--case", *cases, "md: cases to run (shock-frictional, shock-frictionless, shock-frictionless-spin-path, layer-181390, layer-181390-frictionless, "
-                                      "cube-4000, cube-171500); md-error, accuracy and continuum: scenes (default: both shock scenes); "
-                                      "continuum-stress: case names, e.g. gamma=8 (default: all)");
+    cmd->add_option("--case", *cases, fmt::format("md: cases to run ({}); md-error, accuracy and continuum: scenes (default: both "
+                                                  "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all)",
+                                                  fmt::join(validation::md_bench_case_names(), ", ")));
     cmd->add_option("--set", *sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "
                                     "reference (repeatable)")->type_name("KEY=VALUE");
     cmd->add_option("--cycles", *cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
                                          "reference (default 5 10 20 40 80; --quick 2 4 8)")
         ->delimiter(',');
     cmd->add_option("--transient", *transient, "md-error, accuracy: transient cycles per MD run (default: the scene's; --quick 2); "
-                                               "continuum-stress: cycles before the sampled one (default 199; --quick 1)");
+                                               "continuum-stress: cycles before the sampled one (default 199; --quick 2)");
     cmd->add_option("--json", *json_path, "continuum: also write the rows (for validation/report/plot_pareto.py); accuracy, all: "
                                           "also write the accuracy results (MD runs, continuum rows, the "
                                           "equal-accuracy table) to this JSON file");
@@ -170,8 +170,9 @@ Runner add_bench_command(CLI::App& app) {
         if (*what == "continuum-stress") {
             validation::StressOptions o;
             o.log = log;
-            // The sweep runs every case for 200 cycles (199 transient + 1 sampled); --quick for 1 + 1.
-            o.transient_cycles = *transient >= 0 ? *transient : (*quick ? 1 : 199);
+            // The sweep runs every case for 200 cycles (199 transient + 1 sampled); --quick for 2 + 1,
+            // the fewest in which the default (adapted) grid moves once (grid_adaptation.hpp).
+            o.transient_cycles = *transient >= 0 ? *transient : (*quick ? 2 : 199);
             o.cases = *cases;
             const auto res = validation::stress_continuum(o);
             fmt::print("{}\n", validation::format_stress_continuum(res));

@@ -155,8 +155,8 @@ void fill_band(SUNMatrix A, std::mt19937_64& rng, double diag_scale) {
 TEST(ContinuumSundialsKernels, BandLuAgreesWithTheLibraryAndSolvesTheSystem) {
     Ctx ctx;
     std::mt19937_64 rng(11);
-    // The solve carries the next unknown in a register; the shapes without a lower or an upper band
-    // and the 1 x 1 system are its edge cases. Small diagonals force row swaps.
+    // Both bands 8 is the frictional scene's system; no lower band, no upper band, 1 x 1 and 2 x 2
+    // are the edge cases of the loops' bounds. Small diagonals force row swaps.
     struct Shape { sunindextype n, mu, ml; };
     for (const Shape sh : {Shape{61, 4, 5}, Shape{48, 8, 8}, Shape{1, 0, 0}, Shape{9, 0, 3}, Shape{9, 3, 0}, Shape{2, 1, 1}})
     for (double diag : {1e-3, 1.0, 10.0}) {

@@ -3,6 +3,7 @@
 // NaN as null) and index.html (self-contained, embedded PNG images, written atomically); a failing
 // script is an exception carrying its stderr and leaves no index.html; an existing report is not
 // replaced without force.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "validation/metrics.hpp"
 #include "validation/report.hpp"
 #include "scratch_dir.hpp"
+#include "cli_run_command.hpp"
 
 using namespace granshock;
 using namespace granshock::validation;
@@ -301,6 +303,51 @@ TEST(ValidationReport, DefaultsAndUncomparablePairs) {
     ASSERT_EQ(m["warnings"].size(), 2u); // against the frictionless MD, and across groups against the frictional continuum
     EXPECT_NE(m["warnings"][0].get<std::string>().find("drive.gamma"), std::string::npos);
     EXPECT_EQ(m["comparisons"].size(), 4u);
+}
+
+} // namespace
+
+namespace {
+
+// validation/report/error_map.py: where a profile's error in nu sits. A copy of a toy profile with nu
+// raised by 2 % only at z' in [10, 15) must show all of its E_nu in that band, and E_nu itself.
+TEST(ValidationReport, ErrorMapPutsTheErrorInItsBand) {
+    const fs::path dir = fresh_dir("error-map");
+    ToyShock t;
+    const Profile ref = make_toy_profile(t);
+    Profile run = ref;
+    double diff = 0, mass = 0;
+    for (std::size_t p = 0; p < ref.P(); ++p)
+        for (std::size_t k = 0; k < ref.Z(); ++k) {
+            mass += ref.nu(p, k);
+            if (ref.z[k] >= 10.0 && ref.z[k] < 15.0) {
+                run.nu(p, k) *= 1.02;
+                diff += run.nu(p, k) - ref.nu(p, k);
+            }
+        }
+    ASSERT_GT(diff, 1e-4 * mass); // the band holds mass in the toy
+    write_profile(ref, (dir / "ref.h5").string(), true);
+    write_profile(run, (dir / "run.h5").string(), true);
+    const std::string script = "/usr/bin/python3 " GRANSHOCK_SOURCE_DIR "/validation/report/error_map.py ";
+    const auto r = granshock::testing::run_command(script + (dir / "ref.h5").string() + " " + (dir / "run.h5").string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    // The number printed after a label, in percent (NaN if the label is missing).
+    auto value_after = [&](const std::string& label) {
+        const std::size_t at = r.out.find(label);
+        return at == std::string::npos ? std::nan("") : std::stod(r.out.substr(at + label.size()));
+    };
+    const double total = 100 * diff / mass;
+    EXPECT_NEAR(value_after("E_nu = "), total, 6e-4) << r.out; // printed to 3 decimals
+    EXPECT_NEAR(value_after("[10, 15): "), total, 6e-4) << r.out;
+    EXPECT_EQ(value_after("[0, 2): "), 0.0) << r.out;
+    EXPECT_EQ(value_after("[15, 20): "), 0.0) << r.out;
+    // Profiles on different phases are not comparable: an error, not a number.
+    ToyShock t2;
+    t2.overrides = {{"sampling.phases", "10"}};
+    write_profile(make_toy_profile(t2), (dir / "other.h5").string(), true);
+    const auto bad = granshock::testing::run_command(script + (dir / "ref.h5").string() + " " + (dir / "other.h5").string());
+    EXPECT_NE(bad.code, 0);
+    EXPECT_NE(bad.out.find("phases or z bins differ"), std::string::npos) << bad.out;
 }
 
 } // namespace

@@ -109,9 +109,14 @@ Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
 
 } // namespace
 
-std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
+const std::vector<std::string>& md_bench_case_names() {
     static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "shock-frictionless-spin-path",
                                               "layer-181390", "layer-181390-frictionless", "cube-4000", "cube-171500"};
+    return all;
+}
+
+std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
+    const std::vector<std::string>& all = md_bench_case_names();
     const std::vector<std::string>& names = o.cases.empty() ? all : o.cases;
     for (const auto& n : names) {
         bool known = false;

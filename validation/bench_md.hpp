@@ -43,6 +43,9 @@ struct MdBenchResult {
 // Throws std::invalid_argument for an unknown case name.
 std::vector<MdBenchResult> bench_md(const MdBenchOptions& options);
 
+// The cases bench_md() knows, in the order an empty MdBenchOptions::cases runs them (also the CLI's help).
+const std::vector<std::string>& md_bench_case_names();
+
 // The table as text, one case per line.
 std::string format_bench_md(const std::vector<MdBenchResult>& results);
 

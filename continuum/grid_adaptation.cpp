@@ -112,4 +112,15 @@ std::vector<double> remap_conservative(const Semidiscretization& sd, const doubl
     return out;
 }
 
+void restore_mass(const Semidiscretization& sd, std::vector<double>& U, double mass) {
+    if (U.size() != static_cast<std::size_t>(sd.size()))
+        throw std::invalid_argument(fmt::format("restore_mass: {} values for {} unknowns", U.size(), sd.size()));
+    const double now = sd.mass(U.data());
+    if (!(now > 0.0) || !std::isfinite(now) || !(mass > 0.0) || !std::isfinite(mass) ||
+        !(std::abs(now - mass) <= 1e-6 * mass))
+        throw std::invalid_argument(fmt::format("restore_mass: the state's mass {} is not within 1e-6 of {}", now, mass));
+    const double f = mass / now;
+    for (double& u : U) u *= f;
+}
+
 } // namespace granshock::continuum

@@ -62,4 +62,16 @@ std::vector<double> adapted_faces(const std::vector<double>& z, const std::vecto
 // conservatively (see the header). dof entries per cell, cell-major.
 std::vector<double> remap_conservative(const Semidiscretization& sd, const double* U, const std::vector<double>& faces_to);
 
+// Scales every cell's conserved state of U (sd's cells) by one factor so that the total mass is
+// exactly `mass`; velocities and temperatures are unchanged. Why: the grid adapts at a cycle's end,
+// which falls between two of the implicit integrator's steps, so the state it remaps is CVODE's
+// interpolant; every accepted step is projected onto the exact mass, the interpolant between them
+// is not. Its mass error is ~1e-15 with the default Newton settings, but it grows with the Newton
+// corrections (4.7e-9 with at most 4 Newton iterations, measured), and the remapped state is the
+// restarted run's initial state: without this, that error would stay in the run for good (and its
+// mass check stops it at 1e-9). Throws std::invalid_argument unless U's mass and `mass` are
+// positive, finite and within a relative 1e-6 of each other (a larger difference is not an
+// interpolation error).
+void restore_mass(const Semidiscretization& sd, std::vector<double>& U, double mass);
+
 } // namespace granshock::continuum

@@ -196,6 +196,11 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
             // Move the faces to the monitor of this cycle and continue from the remapped state at t_end
             // (grid_adaptation.hpp); the integrator restarts there.
             integ->interpolate(t_end, U);
+            try {
+                restore_mass(*sdp, U, mass0); // an interpolant's mass is not projected (grid_adaptation.hpp)
+            } catch (const std::invalid_argument& e) {
+                fail(fmt::format("the state at the end of cycle {} cannot be remapped: {}", cycle + 1, e.what()));
+            }
             setup.faces = adapted_faces(monitor.z(), monitor.value(), setup.cells, setup.length);
             monitor.clear();
             auto sd_new = std::make_unique<Semidiscretization>(*closure, setup);

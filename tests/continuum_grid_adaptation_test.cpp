@@ -178,6 +178,42 @@ TEST(GridAdaptation, TheRemapConservesEverythingAndKeepsTheStateAdmissible) {
     }
 }
 
+// The state the grid remaps is CVODE's interpolant at the cycle's end, whose mass is not projected:
+// restore_mass puts it back exactly, leaving velocities and temperatures as they were.
+TEST(GridAdaptation, TheRemappedStateGetsItsExactMassBack) {
+    GridSpec g;
+    g.cells = 90;
+    g.length = 80.0;
+    g.fine_height = 30.0;
+    g.stretch = 4.0;
+    for (const char* scene : {"shock-frictionless", "shock-frictional"}) {
+        const Scheme s(scene, stretched_faces(g), g.length);
+        const Semidiscretization& sd = *s.sd;
+        const std::vector<double> U0 = random_state(sd, 3);
+        const double mass = sd.mass(U0.data());
+        std::vector<double> U = U0;
+        for (int i = 0; i < sd.cells(); ++i) U[static_cast<std::size_t>(i) * sd.dof()] *= 1.0 + 5e-9 * std::sin(i); // an interpolant's error
+        ASSERT_GT(std::abs(sd.mass(U.data()) - mass), 1e-11 * mass);
+        const std::vector<double> before = U;
+        restore_mass(sd, U, mass);
+        EXPECT_NEAR(sd.mass(U.data()), mass, 2e-15 * mass) << scene;
+        for (int i = 0; i < sd.cells(); ++i) {
+            const Primitive a = sd.primitive(before.data(), i), b = sd.primitive(U.data(), i);
+            EXPECT_NEAR(b.w, a.w, 1e-15 * (1.0 + std::abs(a.w))) << scene << " cell " << i;
+            // T = (E - m w / 2) / (3/2 n): round-off relative to the kinetic energy too.
+            EXPECT_NEAR(b.T, a.T, 1e-14 * (a.T + a.w * a.w)) << scene << " cell " << i;
+            EXPECT_NEAR(b.Theta, a.Theta, 1e-14 * (1.0 + a.Theta)) << scene << " cell " << i;
+        }
+        // Not an interpolation error: refused, not scaled away.
+        std::vector<double> far = U0;
+        for (int i = 0; i < sd.cells(); ++i) far[static_cast<std::size_t>(i) * sd.dof()] *= 1.01;
+        EXPECT_THROW(restore_mass(sd, far, mass), std::invalid_argument);
+        EXPECT_THROW(restore_mass(sd, U, -1.0), std::invalid_argument);
+        std::vector<double> short_state(U.begin(), U.end() - 1);
+        EXPECT_THROW(restore_mass(sd, short_state, mass), std::invalid_argument);
+    }
+}
+
 TEST(GridAdaptation, TheMonitorIsTheDensityGradient) {
     // A linear profile nu = 0.01 z' on a uniform grid: |d nu / dz'| = 0.01 at every interior face.
     const double L = 50.0;

@@ -120,6 +120,16 @@ struct Scheme {
     }
 };
 
+// The stretched grid the remap tests start from: 90 cells over 80 sigma, fine up to 30.
+std::vector<double> remap_test_faces() {
+    GridSpec g;
+    g.cells = 90;
+    g.length = 80.0;
+    g.fine_height = 30.0;
+    g.stretch = 4.0;
+    return stretched_faces(g);
+}
+
 // A layer with random cell states: dense at the bottom, floor gas at the top, random velocities.
 std::vector<double> random_state(const Semidiscretization& sd, unsigned seed) {
     std::mt19937 rng(seed);
@@ -141,12 +151,7 @@ std::vector<double> random_state(const Semidiscretization& sd, unsigned seed) {
 TEST(GridAdaptation, TheRemapConservesEverythingAndKeepsTheStateAdmissible) {
     const double L = 80.0;
     for (const char* scene : {"shock-frictionless", "shock-frictional"}) {
-        GridSpec g;
-        g.cells = 90;
-        g.length = L;
-        g.fine_height = 30.0;
-        g.stretch = 4.0;
-        const Scheme from(scene, stretched_faces(g), L);
+        const Scheme from(scene, remap_test_faces(), L);
         const Semidiscretization& a = *from.sd;
         const std::vector<double> U = random_state(a, 7);
         std::vector<double> z, M;
@@ -181,13 +186,8 @@ TEST(GridAdaptation, TheRemapConservesEverythingAndKeepsTheStateAdmissible) {
 // The state the grid remaps is CVODE's interpolant at the cycle's end, whose mass is not projected:
 // restore_mass puts it back exactly, leaving velocities and temperatures as they were.
 TEST(GridAdaptation, TheRemappedStateGetsItsExactMassBack) {
-    GridSpec g;
-    g.cells = 90;
-    g.length = 80.0;
-    g.fine_height = 30.0;
-    g.stretch = 4.0;
     for (const char* scene : {"shock-frictionless", "shock-frictional"}) {
-        const Scheme s(scene, stretched_faces(g), g.length);
+        const Scheme s(scene, remap_test_faces(), 80.0);
         const Semidiscretization& sd = *s.sd;
         const std::vector<double> U0 = random_state(sd, 3);
         const double mass = sd.mass(U0.data());

@@ -2,6 +2,7 @@
 // registries and limiters behave as documented.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -14,7 +15,10 @@
 #include "continuum/limiters.hpp"
 #include "continuum/petsc_session.hpp"
 #include "continuum/solver.hpp"
+#include "continuum/grid.hpp"
+#include "shock/errors.hpp"
 #include "shock/scene.hpp"
+#include "continuum_test_setup.hpp"
 
 namespace {
 
@@ -170,6 +174,57 @@ TEST(ContinuumLimiters, RegistryAndTvdBound) {
 TEST(ContinuumIntegrators, RegistryNamesAllBackends) {
     const auto n = integrator_names();
     for (const char* k : {"explicit", "petsc", "sundials"}) EXPECT_NE(std::find(n.begin(), n.end(), k), n.end());
+}
+
+// The scene (shock/, which cannot see continuum/) keeps its own lists of the model names it accepts;
+// each must be exactly its registry's built-ins, or a scene could name a model no registry builds, or
+// a new model stay unreachable from scenes. The scene's list is read from its error for a bad name.
+std::vector<std::string> scene_accepts(const std::string& key) {
+    try {
+        load_scene("shock-frictional", {{key, "no-such-model"}});
+    } catch (const SceneError& e) {
+        const std::string m = e.what();
+        const std::size_t at = m.find("must be one of ");
+        if (at == std::string::npos) return {"(no list in: " + m + ")"};
+        std::vector<std::string> names;
+        for (std::size_t q = m.find('"', at); q != std::string::npos; q = m.find('"', q)) {
+            const std::size_t end = m.find('"', q + 1);
+            if (end == std::string::npos) break;
+            names.push_back(m.substr(q + 1, end - q - 1));
+            q = end + 1;
+        }
+        std::sort(names.begin(), names.end());
+        return names;
+    }
+    return {"(accepted)"};
+}
+
+TEST(ContinuumRegistries, TheSceneAcceptsExactlyTheRegisteredModels) {
+    auto built_ins = [](std::vector<std::string> v) { // other tests may register "test-..." models
+        v.erase(std::remove_if(v.begin(), v.end(), [](const std::string& n) { return n.rfind("test-", 0) == 0; }), v.end());
+        std::sort(v.begin(), v.end());
+        return v;
+    };
+    EXPECT_EQ(scene_accepts("continuum.grid"), built_ins(grid_names()));
+    EXPECT_EQ(scene_accepts("continuum.integrator"), built_ins(integrator_names()));
+    EXPECT_EQ(scene_accepts("continuum.limiter"), built_ins(limiter_names()));
+    EXPECT_EQ(scene_accepts("continuum.closure"), built_ins(closure_set_names()));
+    EXPECT_EQ(scene_accepts("continuum.restitution"), built_ins(restitution_names()));
+    EXPECT_EQ(scene_accepts("continuum.friction"), built_ins(friction_model_names()));
+    // The explicit integrator has no registry: it must build and step every scheme the scene accepts.
+    const Scene sc = load_scene("shock-frictionless");
+    const auto closure = make_closure(sc);
+    const Semidiscretization sd(*closure, test_support::scheme_setup_for_test(40, 60.0));
+    const std::vector<std::string> schemes = scene_accepts("continuum.explicit_scheme");
+    EXPECT_EQ(schemes.size(), 2u);
+    for (const std::string& scheme : schemes) {
+        IntegratorSetup is;
+        is.U0 = settled_slab(sd, SlabSpec{sc.depth(), 0.5, 1.0});
+        is.explicit_scheme = scheme;
+        auto integ = make_integrator("explicit", sd, is);
+        integ->step();
+        EXPECT_GT(integ->time(), 0.0) << scheme;
+    }
 }
 
 TEST(ContinuumPetsc, SessionIsIdempotent) {

@@ -19,6 +19,16 @@ namespace granshock::continuum {
 
 struct SolverStats {
     long steps = 0, rejected_steps = 0, rhs_evals = 0, jac_evals = 0, nonlinear_iters = 0, linear_iters = 0;
+    // Sums the counts of several integrators (an adapted grid restarts one per grid).
+    SolverStats& operator+=(const SolverStats& o) {
+        steps += o.steps;
+        rejected_steps += o.rejected_steps;
+        rhs_evals += o.rhs_evals;
+        jac_evals += o.jac_evals;
+        nonlinear_iters += o.nonlinear_iters;
+        linear_iters += o.linear_iters;
+        return *this;
+    }
 };
 
 struct IntegratorSetup {

@@ -58,15 +58,6 @@ std::vector<SampleEvent> monitor_events(const Scene& s, int cycle) {
     return ev;
 }
 
-void add_stats(SolverStats& a, const SolverStats& b) {
-    a.steps += b.steps;
-    a.rejected_steps += b.rejected_steps;
-    a.rhs_evals += b.rhs_evals;
-    a.jac_evals += b.jac_evals;
-    a.nonlinear_iters += b.nonlinear_iters;
-    a.linear_iters += b.linear_iters;
-}
-
 } // namespace
 
 Profile solve(const Scene& scene, const RunControl& control, const StepObserver& observer, const SolveLimits& limits) {
@@ -210,7 +201,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
             if (!sd_new->check(t_end, is_new.U0.data()))
                 fail("the state remapped onto the adapted grid is inadmissible: " + sd_new->describe(sd_new->last_bad_state()));
             auto integ_new = make_integrator(cs.integrator, *sd_new, is_new);
-            add_stats(earlier, integ->stats());
+            earlier += integ->stats();
             integ = std::move(integ_new); // before the scheme it referenced goes
             sdp = std::move(sd_new);
             sampler = std::make_unique<ProfileSampler>(scene, *sdp);
@@ -233,7 +224,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         if (!std::isfinite(v)) fail("a plate-pressure value is not finite");
 
     SolverStats st = earlier;
-    add_stats(st, integ->stats());
+    st += integ->stats();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     p.stats["solver_steps"] = static_cast<double>(st.steps);
     p.stats["solver_rejected_steps"] = static_cast<double>(st.rejected_steps);

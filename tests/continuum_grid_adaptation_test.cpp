@@ -110,14 +110,11 @@ TEST(GridAdaptation, BadMonitorsAreRejected) {
     EXPECT_THROW(adapted_faces(z, {0.0, 1.0, 0.0}, 3, 80.0), std::invalid_argument);
 }
 
-struct Scheme {
-    std::unique_ptr<Closure> closure;
-    std::unique_ptr<Semidiscretization> sd;
-    Scheme(const char* scene, std::vector<double> faces, double L) {
-        closure = make_closure(load_scene(scene));
-        const int cells = static_cast<int>(faces.size()) - 1;
-        sd = std::make_unique<Semidiscretization>(*closure, test_support::scheme_setup_for_test(cells, L, -1.0, "vanleer", std::move(faces)));
-    }
+// The scheme of a scene's closure on the given faces.
+struct Scheme : test_support::SchemeOnScene {
+    Scheme(const char* scene, std::vector<double> faces, double L)
+        : SchemeOnScene(load_scene(scene), test_support::scheme_setup_for_test(static_cast<int>(faces.size()) - 1, L, -1.0,
+                                                                               "vanleer", faces)) {}
 };
 
 // The stretched grid the remap tests start from: 90 cells over 80 sigma, fine up to 30.

@@ -24,21 +24,18 @@ using namespace granshock::continuum;
 
 constexpr int kCells = 40, kVacuum = 30;
 
-struct Fixture {
-    std::unique_ptr<Closure> closure;
-    std::unique_ptr<Semidiscretization> sd;
+struct Fixture : test_support::SchemeOnScene {
     std::vector<double> V; // internal unknowns (n, n w, 3/2 n T [, 3/2 n Theta])
 
-    explicit Fixture(const char* scene_name, const std::vector<std::pair<std::string, std::string>>& o = {}) {
-        closure = make_closure(load_scene(scene_name, o));
-        const SchemeSetup s = test_support::scheme_setup_for_test(kCells, 40.0);
-        sd = std::make_unique<Semidiscretization>(*closure, s);
+    explicit Fixture(const char* scene_name, const std::vector<std::pair<std::string, std::string>>& o = {})
+        : SchemeOnScene(load_scene(scene_name, o), test_support::scheme_setup_for_test(kCells, 40.0)) {
+        const double n_floor = sd->n_floor();
         const int d = sd->dof();
         V.assign(static_cast<std::size_t>(sd->size()), 0.0);
         // A dense, hot layer in the lower 24 cells expanding upwards into near-vacuum at 1.5 n_floor,
         // so the vacuum cell under test has inflow from below.
         for (int i = 0; i < kCells; ++i) {
-            const double n = i < 24 ? 0.6 : 1.5 * s.n_floor, w = 0.4, T = i < 24 ? 1.0 : 3.0;
+            const double n = i < 24 ? 0.6 : 1.5 * n_floor, w = 0.4, T = i < 24 ? 1.0 : 3.0;
             V[i * d] = n;
             V[i * d + 1] = n * w;
             V[i * d + 2] = 1.5 * n * T;

@@ -1,5 +1,7 @@
 #include "continuum/sundials_kernels.hpp"
 
+#include "continuum/band_lu.hpp"
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -236,12 +238,13 @@ SUNMatrix band_clone(SUNMatrix A) {
 
 // ----- band LU solver -----
 
-struct BandLu {
-    std::vector<sunindextype> pivot;
+// The factors and the flag of the last setup (band_lu.hpp does the arithmetic).
+struct BandLuSolver {
+    BandLu lu;
     sunindextype last_flag = 0;
 };
 
-BandLu* lu(SUNLinearSolver S) { return static_cast<BandLu*>(S->content); }
+BandLuSolver* lu(SUNLinearSolver S) { return static_cast<BandLuSolver*>(S->content); }
 
 SUNLinearSolver_Type lu_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
 SUNLinearSolver_ID lu_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
@@ -250,79 +253,18 @@ int lu_initialize(SUNLinearSolver S) {
     return 0;
 }
 
-// In-place LU with partial pivoting of a band matrix with lower bandwidth ml, stored with upper
-// bandwidth smu >= mu + ml: column j holds rows j - smu .. j + ml at cols[j][i - j + smu]. Row swaps
-// at step k are applied to columns k .. k + smu (the reach of the pivot row after earlier swaps);
-// the multipliers l_ik overwrite a_ik below the diagonal. Returns 0, or k + 1 for a zero pivot at k.
-sunindextype band_factor(SUNMatrix A, sunindextype* p) {
-    const sunindextype n = SM_COLUMNS_B(A), ml = SM_LBAND_B(A), smu = SM_SUBAND_B(A);
-    double** cols = SM_COLS_B(A);
-    for (sunindextype k = 0; k < n; ++k) {
-        double* ck = cols[k] + smu; // ck[i - k] = a(i, k)
-        const sunindextype last = std::min(n - 1, k + ml);
-        sunindextype l = k;
-        double big = std::abs(ck[0]);
-        for (sunindextype i = k + 1; i <= last; ++i)
-            if (std::abs(ck[i - k]) > big) {
-                big = std::abs(ck[i - k]);
-                l = i;
-            }
-        p[k] = l;
-        if (big == 0.0) return k + 1;
-        const sunindextype jlast = std::min(n - 1, k + smu);
-        if (l != k)
-            for (sunindextype j = k; j <= jlast; ++j) {
-                double* cj = cols[j] + smu;
-                std::swap(cj[k - j], cj[l - j]);
-            }
-        const double inv_pivot = 1.0 / ck[0];
-        for (sunindextype i = k + 1; i <= last; ++i) ck[i - k] *= inv_pivot;
-        for (sunindextype j = k + 1; j <= jlast; ++j) {
-            double* cj = cols[j] + smu;
-            const double akj = cj[k - j];
-            if (akj == 0.0) continue;
-            for (sunindextype i = k + 1; i <= last; ++i) cj[i - j] -= ck[i - k] * akj;
-        }
-    }
-    return 0;
-}
-
-void band_solve(SUNMatrix A, const sunindextype* p, double* b) {
-    const sunindextype n = SM_COLUMNS_B(A), ml = SM_LBAND_B(A), smu = SM_SUBAND_B(A);
-    double** cols = SM_COLS_B(A);
-    // L y = P b, applying each step's swap and elimination in the order of the factorisation.
-    for (sunindextype k = 0; k < n - 1; ++k) {
-        const sunindextype l = p[k];
-        if (l != k) std::swap(b[k], b[l]);
-        const double bk = b[k];
-        if (bk == 0.0) continue;
-        const double* ck = cols[k] + smu;
-        const sunindextype last = std::min(n - 1, k + ml);
-        for (sunindextype i = k + 1; i <= last; ++i) b[i] -= ck[i - k] * bk;
-    }
-    // U x = y.
-    for (sunindextype k = n - 1; k >= 0; --k) {
-        const double* ck = cols[k] + smu;
-        b[k] /= ck[0];
-        const double bk = b[k];
-        const sunindextype first = std::max<sunindextype>(0, k - smu);
-        for (sunindextype i = first; i < k; ++i) b[i] -= ck[i - k] * bk;
-    }
-}
-
 int lu_setup(SUNLinearSolver S, SUNMatrix A) {
     if (!A || SUNMatGetID(A) != SUNMATRIX_BAND) return lu(S)->last_flag = SUNLS_ILL_INPUT;
-    BandLu* c = lu(S);
-    c->pivot.resize(static_cast<std::size_t>(SM_COLUMNS_B(A)));
-    c->last_flag = band_factor(A, c->pivot.data());
+    BandLuSolver* c = lu(S);
+    c->last_flag = c->lu.factor(SM_COLS_B(A), SM_COLUMNS_B(A), SM_UBAND_B(A), SM_LBAND_B(A), SM_SUBAND_B(A));
     return c->last_flag > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
 }
 
 int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype) {
-    BandLu* c = lu(S);
+    const BandLuSolver* c = lu(S);
     if (c->last_flag != 0) return SUNLS_PACKAGE_FAIL_UNREC;
     if (x != b) N_VScale(1.0, b, x);
-    band_solve(A, c->pivot.data(), N_VGetArrayPointer(x));
+    c->lu.solve(SM_COLS_B(A), N_VGetArrayPointer(x));
     return SUNLS_SUCCESS;
 }
 
@@ -383,7 +325,7 @@ SUNLinearSolver make_band_lu_solver(N_Vector y, SUNMatrix A, SUNContext ctx) {
         throw std::invalid_argument("make_band_lu_solver: storage upper bandwidth below mu + ml (no room for LU fill-in)");
     SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
     if (!S) throw std::bad_alloc();
-    S->content = new BandLu();
+    S->content = new BandLuSolver();
     S->ops->gettype = lu_type;
     S->ops->getid = lu_id;
     S->ops->initialize = lu_initialize;

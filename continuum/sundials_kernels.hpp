@@ -30,7 +30,7 @@ void install_fast_band_ops(SUNMatrix A);
 
 // A direct SUNLinearSolver for band matrices: LU with partial pivoting in place in the band storage
 // (fill-in goes into the extra upper diagonals SUNBandMatrix reserves), then forward and back
-// substitution. Setup returns a positive flag (recoverable, like SUNLinSol_Band) for a zero pivot.
+// substitution (the arithmetic is continuum/band_lu.hpp). Setup returns a positive flag (recoverable, like SUNLinSol_Band) for a zero pivot.
 // The caller frees it with SUNLinSolFree.
 SUNLinearSolver make_band_lu_solver(N_Vector y, SUNMatrix A, SUNContext ctx);
 

@@ -155,10 +155,14 @@ void fill_band(SUNMatrix A, std::mt19937_64& rng, double diag_scale) {
 TEST(ContinuumSundialsKernels, BandLuAgreesWithTheLibraryAndSolvesTheSystem) {
     Ctx ctx;
     std::mt19937_64 rng(11);
-    // Both bands 8 is the frictional scene's system; no lower band, no upper band, 1 x 1 and 2 x 2
-    // are the edge cases of the loops' bounds. Small diagonals force row swaps.
+    // Bands 8 and 11 are the scheme's systems (3 and 4 unknowns per cell), solved with register
+    // windows (band_lu.hpp): long ones, and the shortest that take the windows (19 and 25) and the
+    // longest that do not (18 and 24). No lower band, no upper band, 1 x 1 and 2 x 2 are the edge cases
+    // of the loops' bounds. Small diagonals force row swaps, and with them fill beyond mu.
     struct Shape { sunindextype n, mu, ml; };
-    for (const Shape sh : {Shape{61, 4, 5}, Shape{48, 8, 8}, Shape{1, 0, 0}, Shape{9, 0, 3}, Shape{9, 3, 0}, Shape{2, 1, 1}})
+    for (const Shape sh : {Shape{61, 4, 5}, Shape{48, 8, 8}, Shape{450, 8, 8}, Shape{19, 8, 8}, Shape{18, 8, 8},
+                           Shape{120, 11, 11}, Shape{25, 11, 11}, Shape{24, 11, 11}, Shape{1, 0, 0}, Shape{9, 0, 3},
+                           Shape{9, 3, 0}, Shape{2, 1, 1}})
     for (double diag : {1e-3, 1.0, 10.0}) {
         const sunindextype n = sh.n, mu = sh.mu, ml = sh.ml;
         // A triangular band with a small diagonal is too ill-conditioned for a residual test.

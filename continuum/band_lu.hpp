@@ -28,17 +28,26 @@ class BandLu {
 public:
     // Factors in place. Column j of cols holds rows j - smu .. j + ml at cols[j][i - j + smu], with
     // smu >= mu + ml (room for the fill); the multipliers overwrite the entries below the diagonal.
-    // Returns 0, or k + 1 for a zero pivot at step k (the factors are then unusable).
-    sunindextype factor(double* const* cols, sunindextype n, sunindextype mu, sunindextype ml, sunindextype smu);
+    // Returns 0, or k + 1 for a zero pivot at step k (the factors are then unusable). compiled = false
+    // takes the plain loops for every shape (the same bits; for the tests and the kernel benchmark).
+    sunindextype factor(double* const* cols, sunindextype n, sunindextype mu, sunindextype ml, sunindextype smu,
+                        bool compiled = true);
     // Solves A x = b in place (b becomes x) with the factors of the last factor() of the same storage.
     void solve(const double* const* cols, double* b) const;
+    // Of the last factor(): the share of the steps that swapped rows, and the mean number of diagonals of
+    // U above the diagonal that the solves read (mu without swaps, up to mu + ml).
+    double swap_share() const;
+    double mean_upper_width() const;
 
 private:
+    template <int ML>
+    bool step(double* const* cols, sunindextype k);
     void solve_plain(const double* const* cols, double* b) const;
     template <int ML, int MU>
     void solve_window(const double* const* cols, double* b) const;
 
     sunindextype n_ = 0, mu_ = 0, ml_ = 0, smu_ = 0;
+    bool compiled_ = true;
     std::vector<sunindextype> pivot_; // row swapped with row k at step k
     std::vector<sunindextype> reach_; // the last column row i of U can have a non-zero in
     std::vector<sunindextype> top_;   // the first row column k of U can have a non-zero in

@@ -12,3 +12,12 @@ else()
   set(vis INTERFACE)
 endif()
 target_link_libraries(granshock_validation ${vis} granshock_md granshock_continuum granshock_shock nlohmann_json::nlohmann_json)
+
+# Kernel benchmarks (Google Benchmark), one executable per kernel: kernels/<name>_bench.cpp.
+file(GLOB KERNEL_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kernels/*_bench.cpp)
+foreach(src ${KERNEL_BENCHES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/kernels)
+  target_link_libraries(${name} PRIVATE granshock_continuum benchmark::benchmark)
+endforeach()

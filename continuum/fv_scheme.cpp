@@ -319,16 +319,20 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         kappa_[j] = c.kappa;
         phi_[j] = phi(q.n);
         csound_[j] = std::sqrt(c2);
-        // The explicit step limit of this cell, a by-product for the explicit integrator.
-        const double D = std::max(etab_[j] / q.n, c.kappa / (1.5 * q.n));
-        const double h = h_[static_cast<std::size_t>(cell)];
-        dt_lim = std::min({dt_lim, h / (std::abs(q.w) + csound_[j]), h * h / (2.0 * D)});
-        double rate = c.gamma;
-        if (d == 4) {
-            const Exchange ex = closure_.exchange(q.n, q.T, q.Theta);
-            rate = std::abs(ex.dET) + std::abs(ex.dETheta);
+        // The explicit step limit of this cell, a by-product for the explicit integrator. The implicit
+        // integrators' evaluations (iterate) never read it, and its five divisions share the divider
+        // with the closure's and the sound speed's.
+        if (!iterate) {
+            const double D = std::max(etab_[j] / q.n, c.kappa / (1.5 * q.n));
+            const double h = h_[static_cast<std::size_t>(cell)];
+            dt_lim = std::min({dt_lim, h / (std::abs(q.w) + csound_[j]), h * h / (2.0 * D)});
+            double rate = c.gamma;
+            if (d == 4) {
+                const Exchange ex = closure_.exchange(q.n, q.T, q.Theta);
+                rate = std::abs(ex.dET) + std::abs(ex.dETheta);
+            }
+            if (rate > 0.0) dt_lim = std::min(dt_lim, 1.5 * q.n * (q.T + q.Theta) / rate);
         }
-        if (rate > 0.0) dt_lim = std::min(dt_lim, 1.5 * q.n * (q.T + q.Theta) / rate);
         if (mode == 1) {
             std::copy_n(qq, kPrim, &cq_[static_cast<std::size_t>(j) * kPrim]);
             ccoef_[j] = c;
@@ -339,7 +343,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         }
     }
     // (A partial re-evaluation has no complete step limit; it keeps the last one.)
-    if (mode != 2) last_dt_limit_ = dt_lim;
+    if (mode != 2 && !iterate) last_dt_limit_ = dt_lim;
     const int np = d == 4 ? kPrim : kPrim - 1; // Theta is reconstructed only when it exists
     for (int j = 1; j < nloc - 1; ++j) {
         const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];

@@ -145,7 +145,8 @@ public:
     // It evaluates Newton iterates: any density and Theta < 0 are admitted (see "Below the floor" above).
     bool rhs_internal_ghosted(double t, const double* Vg, int i0, int i1, double* dVdt) const;
 
-    // Step limit of the state of the most recent successful rhs() (a free by-product; same definition).
+    // Step limit of the state of the most recent successful rhs() or stable_dt() (a by-product; same
+    // definition). The implicit integrators' evaluations (rhs_internal*) do not compute it.
     double last_stable_dt() const { return last_dt_limit_; }
     // Explicit step limit at CFL number 1: min over cells of h_i/(|w| + c), h_i^2/(2 D) with D the largest
     // diffusivity (eta_b/n, kappa/(3n/2)), and the cooling/exchange time (3/2) n T / |S_E|.

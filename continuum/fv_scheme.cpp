@@ -182,6 +182,12 @@ bool Semidiscretization::to_primitive(const double* u, int cell, double t, Primi
         // A Newton iterate's rotational energy slightly below zero (a near-vacuum cell) is read as none,
         // continuously, instead of failing the iterate (see "Below the floor" in the header).
         if (iterate && q.Theta < 0.0) q.Theta = 0.0;
+        // An accepted state's rotational energy a round-off below zero is none as well. CVODE meets the
+        // constraint Theta >= 0 by moving a violating component onto the bound in its correction, and the
+        // step's state (prediction plus correction) then lands within round-off of zero, either side
+        // (measured: Theta = -9e-19 at T = 0.26 in a near-vacuum cell, two-temperature, 150 cells, rtol
+        // 1e-3, which stopped the run in its first cycle). A Theta below -1e-12 T is no round-off.
+        if (!iterate) q.Theta = accepted_theta(q.Theta, q.T);
         if (!(q.T > 0.0)) what = "T <= 0";
         else if (!(volume_fraction(q.n) < nu_max)) what = "nu >= nu_max";
         else if (q.Theta < 0.0) what = "Theta < 0";
@@ -203,7 +209,7 @@ Primitive Semidiscretization::primitive(const double* U, int i) const {
     q.n = u[0];
     q.w = u[1] / ne;
     q.T = (u[2] - 0.5 * u[1] * q.w) / (1.5 * ne);
-    q.Theta = dof_ == 4 ? u[3] / (1.5 * ne) : 0.0;
+    q.Theta = dof_ == 4 ? accepted_theta(u[3] / (1.5 * ne), q.T) : 0.0;
     return q;
 }
 // HLL flux with Davis-type wave-speed bounds, written as the sum of a part carried by the left cell and

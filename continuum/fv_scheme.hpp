@@ -94,6 +94,12 @@ public:
     // Cells apart whose unknowns a difference Jacobian may perturb at once: no cell's right-hand side
     // reads two of them.
     static constexpr int colour_period = 2 * stencil_width + 1;
+    // An accepted state's Theta in [-theta_roundoff T, 0) is round-off of CVODE's constraint Theta >= 0
+    // and reads as 0 (to_primitive); below that it is inadmissible.
+    static constexpr double theta_roundoff = 1e-12;
+    static double accepted_theta(double Theta, double T) {
+        return Theta < 0.0 && Theta >= -theta_roundoff * T ? 0.0 : Theta;
+    }
 
     Semidiscretization(const Closure& closure, SchemeSetup setup);
 

@@ -140,4 +140,32 @@ TEST(BelowFloorRotation, ANewtonIteratesNegativeRotationalEnergyIsReadAsNone) {
     EXPECT_FALSE(sd.rhs(0.0, U.data(), f.data()));
 }
 
+TEST(BelowFloorRotation, AnAcceptedStatesRotationARoundOffBelowZeroIsNone) {
+    // CVODE's constraint Theta >= 0 leaves an accepted state within round-off of the bound, either side;
+    // up to theta_roundoff T below zero reads as Theta = 0, further below is inadmissible.
+    Fixture fx("shock-frictional", {{"continuum.friction", "two-temperature"}});
+    const Semidiscretization& sd = *fx.sd;
+    ASSERT_EQ(sd.dof(), 4);
+    const double n = 7.7e-5, w = 3.4, T = 0.26;
+    auto state_with_theta = [&](double Theta) {
+        std::vector<double> W = fx.V, U(W.size());
+        W[kVacuum * 4] = n;
+        W[kVacuum * 4 + 1] = n * w;
+        W[kVacuum * 4 + 2] = 1.5 * n * T;
+        W[kVacuum * 4 + 3] = 1.5 * n * Theta;
+        sd.to_conserved(W.data(), U.data(), kCells);
+        return U;
+    };
+    const double limit = Semidiscretization::theta_roundoff * T;
+    for (double Theta : {-9e-19, -0.5 * limit}) {
+        const std::vector<double> U = state_with_theta(Theta);
+        EXPECT_TRUE(sd.check(0.0, U.data())) << Theta << ": " << sd.describe(sd.last_bad_state());
+        EXPECT_EQ(sd.primitive(U.data(), kVacuum).Theta, 0.0) << Theta;
+    }
+    const std::vector<double> U = state_with_theta(-2.0 * limit);
+    EXPECT_FALSE(sd.check(0.0, U.data()));
+    EXPECT_EQ(sd.last_bad_state().what, "Theta < 0");
+    EXPECT_LT(sd.primitive(U.data(), kVacuum).Theta, 0.0);
+}
+
 } // namespace

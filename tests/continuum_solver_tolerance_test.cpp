@@ -4,7 +4,9 @@
 // first cycle). n > 0 is now enforced by the projection itself (integrator_sundials.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <memory>
 #include <string>
 #include <vector>
@@ -121,3 +123,23 @@ TEST(ContinuumTolerance, NewtonIteratesBelowZeroDensityDoNotStallCvode) {
 }
 
 } // namespace
+
+TEST(ContinuumTolerance, TwoTemperatureRunsPastCvodesRoundOffOnTheRotationBound) {
+    // CVODE meets Theta >= 0 by moving a violating component onto the bound, and the accepted state then
+    // lies within round-off of zero, either side: Theta = -9e-19 at T = 0.26 in a near-vacuum cell. Read as
+    // inadmissible, that stopped every two-temperature run tried at rtol 1e-3 and 1e-4 on 100-300 cells in
+    // its first or second cycle ("an accepted step left an inadmissible state: Theta < 0"); only the main
+    // job's 400 cells at rtol 1e-5 got through. These two stopped in the first cycle.
+    for (const auto& [cells, rtol] : {std::pair<const char*, double>{"150", 1e-3}, {"200", 1e-4}}) {
+        SCOPED_TRACE(::testing::Message() << cells << " cells, rtol " << rtol);
+        const Scene s = load_scene("shock-frictional",
+                                   {{"continuum.friction", "two-temperature"}, {"continuum.cells", cells},
+                                    {"continuum.rtol", std::to_string(rtol)}, {"continuum.atol", std::to_string(rtol * 1e-2)},
+                                    {"sampling.transient_cycles", "1"}, {"sampling.cycles", "1"}, {"sampling.phases", "4"}});
+        Profile p;
+        ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
+        ASSERT_FALSE(p.Theta.v.empty());
+        EXPECT_GE(*std::min_element(p.Theta.v.begin(), p.Theta.v.end()), 0.0);
+        EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);
+    }
+}

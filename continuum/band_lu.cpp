@@ -21,8 +21,8 @@ sunindextype BandLu::factor(double* const* cols, sunindextype n, sunindextype mu
     // exchanges two rows' reaches; eliminating with pivot row k extends the rows below it to its reach.
     // (Every reach stays within k + mu + ml = smu of step k, inside the storage.)
     for (sunindextype i = 0; i < n; ++i) reach_[static_cast<std::size_t>(i)] = std::min(n - 1, i + mu);
-    // Steps whose column has all ml entries below the diagonal take the unrolled step of the scheme's
-    // bands (as in the solves; 1.45x faster on a frictional system, same bits).
+    // Steps whose column has all ml entries below the diagonal take the step compiled for the scheme's
+    // bands (the same operations; the last ml steps and other bands take the general one).
     const sunindextype full = compiled ? n - ml : 0;
     for (sunindextype k = 0; k < n; ++k) {
         bool ok;
@@ -134,8 +134,9 @@ void BandLu::solve_plain(const double* const* cols, double* b) const {
 }
 
 // The plain solve with the next ML unknowns (forward) and the MU above the diagonal (backward) held in
-// registers: every unknown gets the same updates in the same order, so the result is bitwise that of
-// solve_plain. A swap (a quarter of the columns) spills the window, swaps in memory and reloads it;
+// registers: every unknown gets the same updates in the same order, so the result is solve_plain's bit
+// for bit (up to the sign of a zero: the backward window also updates the rows of its width that a
+// column cannot reach, by exact zeros). A swap (a fifth of the columns) spills the window, swaps in memory and reloads it;
 // fill above the backward window (the rows of U beyond mu) is updated in memory before the row enters
 // the window.
 template <int ML, int MU>

@@ -1,23 +1,28 @@
 #pragma once
 // LU with partial pivoting of a band matrix in SUNDIALS' band storage, and the solves with its factors:
-// the same operations in the same order as SUNDIALS' own band LU (bitwise the same factors and
-// solutions; tests/continuum_sundials_kernels_test.cpp), arranged to run faster.
+// the same operations in the same order as SUNDIALS' own band LU, arranged to run faster. The results
+// are SUNDIALS' bit for bit, up to the sign of a zero: the solves skip entries of U that are exact zeros
+// by structure, and x - 0 y differs from x only when x is a zero (tests/continuum_sundials_kernels_test.cpp,
+// tests/continuum_band_lu_test.cpp).
 //
-// Why it is written out: the Newton solves of the implicit integrators are 13-14 % of a benchmark
-// run, and SUNDIALS' loops (Debian builds them unoptimised) cost more. Two things make this faster
-// than a plain transcription of the algorithm:
+// Why it is written out: the Newton solves of the implicit integrators were 13-14 % of a benchmark run,
+// the factorisations 4-7 %, and SUNDIALS' loops (Debian builds them unoptimised) cost more. Three things
+// make this faster than a plain transcription of the algorithm (validation/kernels/band_lu_bench
+// measures them against the plain loops; README, session 8):
 // - The reach of every row is tracked through the row swaps and the fill. With partial pivoting the
-//   upper factor may fill to mu + ml diagonals, but the continuum scheme's systems swap a few rows a
-//   short distance (a quarter of the columns, mostly by 1-5 rows), so U stays close to mu wide (8.9 on
-//   average against the 16 reserved, frictional scene). The back substitution reads only the rows
-//   each column can reach.
+//   upper factor may fill to mu + ml diagonals, but the continuum scheme's systems swap rows a short
+//   distance in about a fifth of the columns (21 %, mostly by 1-5 rows), so U stays close to mu wide
+//   (8.9 on average against the 16 reserved, a frictional system). The back substitution reads only the
+//   rows each column can reach, and the elimination updates only the columns the pivot row reaches.
 // - The substitutions carry the band of the unknowns they are updating in registers. Done through
 //   memory, each column reads the entries the previous column has just written, shifted by one, in
-//   vectors that straddle the previous vector stores; the processor cannot forward such stores and
-//   stalls on every column (measured on a frictional system, n = 450, bands 8: 12.6 us per solve
-//   plainly, 7.8 us with the register windows; same bits). The windows are compiled for the
-//   scheme's two band shapes (3 or 4 unknowns per cell: bands 8 and 11); any other shape takes the
-//   plain loops, which read the same reach.
+//   vectors that straddle the previous vector stores, which the processor cannot forward (on a
+//   frictional system, n = 450, bands 8: 12.6 us per solve before, 7.8 us with the reach and the
+//   windows).
+// - The elimination step is compiled for a fixed number of entries below the diagonal, with the
+//   multipliers in registers.
+// The compiled kernels cover the scheme's two band shapes (3 or 4 unknowns per cell: bands 8 and 11);
+// any other shape, and the last steps of each, take the plain loops, which read the same reach.
 #include <vector>
 
 #include <sundials/sundials_types.h>
@@ -34,8 +39,8 @@ public:
                         bool compiled = true);
     // Solves A x = b in place (b becomes x) with the factors of the last factor() of the same storage.
     void solve(const double* const* cols, double* b) const;
-    // Of the last factor(): the share of the steps that swapped rows, and the mean number of diagonals of
-    // U above the diagonal that the solves read (mu without swaps, up to mu + ml).
+    // Of the last factor(): the share of the steps that swapped rows, and the mean number of rows above
+    // the diagonal that each column of U can reach (mu without swaps, up to mu + ml).
     double swap_share() const;
     double mean_upper_width() const;
 

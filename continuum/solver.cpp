@@ -105,7 +105,9 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     const long max_steps_per_cycle = limits.max_steps_per_cycle;
     long steps_this_cycle = 0;
     double min_n = std::numeric_limits<double>::infinity(), min_T = min_n, max_nu = 0.0, max_drift = 0.0;
-    std::vector<double> U = is.U0, Ue;
+    // U: the state after the latest accepted step (checked), U_prev: after the one before (same grid).
+    std::vector<double> U = is.U0, U_prev, Ue;
+    long sample_blends = 0;
     int cycle = 0;
 
     auto stage = [&]() { return cycle < scene.sampling.transient_cycles ? "transient" : "sampling"; };
@@ -137,6 +139,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         if (++steps_this_cycle > max_steps_per_cycle)
             fail(fmt::format("more than {} steps in one cycle (step size {:.3g})", max_steps_per_cycle,
                              integ->time() - integ->previous_time()));
+        std::swap(U, U_prev);
         integ->interpolate(integ->time(), U);
         if (!sdp->check(integ->time(), U.data()))
             fail("an accepted step left an inadmissible state: " + sdp->describe(sdp->last_bad_state()));
@@ -152,6 +155,18 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         // is a defect, never a result.
         if (drift > 1e-9) fail(fmt::format("total mass drifted by a relative {:.3g}", drift));
         if (observer) observer(integ->time(), U, *sdp);
+    };
+
+    // The state at t between the last two accepted steps, linear in time.
+    auto blend_accepted = [&](double t, std::vector<double>& out) {
+        const double t0 = integ->previous_time(), t1 = integ->time();
+        if (U_prev.size() != U.size() || !(t1 > t0)) {
+            out = U;
+            return;
+        }
+        const double a = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+        out.resize(U.size());
+        for (std::size_t k = 0; k < U.size(); ++k) out[k] = (1.0 - a) * U_prev[k] + a * U[k];
     };
 
     for (cycle = 0; cycle < total_cycles; ++cycle) {
@@ -170,8 +185,17 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
                 if (e.monitor) {
                     monitor.add(*sdp, Ue.data());
                 } else if (e.phase >= 0) {
-                    if (!sdp->check(e.t, Ue.data()))
-                        fail("the interpolated state at a sampling phase is inadmissible: " + sdp->describe(sdp->last_bad_state()));
+                    if (!sdp->check(e.t, Ue.data())) {
+                        // CVODE's interpolant can overshoot a bound between two accepted states (seen:
+                        // Theta = -0.2 at T = 328 in a hot near-vacuum cell under the lid, two-temperature,
+                        // 400 uniform cells, rtol 1e-3). Their linear blend cannot: n > 0, nu < nu_max,
+                        // (3/2) n Theta >= 0 and E > m^2 / 2n define a convex set of the conserved unknowns,
+                        // and both states are mass-exact, so the blend is too. Counted in the stats.
+                        blend_accepted(e.t, Ue);
+                        ++sample_blends;
+                        if (!sdp->check(e.t, Ue.data()))
+                            fail("the state at a sampling phase is inadmissible: " + sdp->describe(sdp->last_bad_state()));
+                    }
                     sampler->add_phase(e.phase, e.t, Ue.data());
                 } else {
                     const double P = sdp->wall_stress(Ue.data());
@@ -206,6 +230,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
             sdp = std::move(sd_new);
             sampler = std::make_unique<ProfileSampler>(scene, *sdp);
             U = is_new.U0;
+            U_prev.clear(); // of the old grid
             ++adaptations;
         }
         control.report(static_cast<double>(cycle + 1) / total_cycles);
@@ -250,6 +275,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     }
     p.stats["lid_height"] = sdp->length();
     p.stats["grid_adaptations"] = adaptations;
+    p.stats["sampling_blends"] = static_cast<double>(sample_blends);
     p.stats["mass_per_area"] = mass0;
     p.stats["mass_relative_drift"] = max_drift;
     p.stats["min_density"] = min_n;

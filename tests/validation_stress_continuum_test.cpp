@@ -16,7 +16,8 @@ namespace {
 
 TEST(StressContinuum, ExtremeCasesStayAdmissible) {
     gv::StressOptions o;
-    o.cases = {"gamma=8", "fstar=1", "e0=0.3", "H=2", "H=20", "cells=60", "frictional,two-temperature"};
+    o.cases = {"gamma=8", "fstar=1", "e0=0.3", "H=2", "H=20", "cells=60", "frictional,two-temperature",
+               "frictional,two-temperature,rtol=1e-3,uniform=300"};
     o.transient_cycles = 2;
     const auto res = gv::stress_continuum(o);
     ASSERT_EQ(res.size(), o.cases.size());

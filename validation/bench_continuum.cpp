@@ -173,6 +173,19 @@ std::vector<std::pair<std::string, Overrides>> stress_cases() {
                                                       {"grain_wall.e0", "0.99"}, {"drive.fstar", "0.15"}}});
     cases.push_back({"frictional,two-temperature", {{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"}}});
     cases.push_back({"inelastic plate", {{"continuum.plate_bc", "inelastic"}}});
+    // Loose tolerances: CVODE's steps and interpolants come closer to the bounds. (Session 8: 25 of 27
+    // two-temperature runs at rtol 1e-2 .. 1e-4 stopped on a round-off or interpolated Theta < 0.)
+    const Overrides loose = {{"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"}};
+    auto with = [](Overrides a, const Overrides& b) {
+        a.insert(a.end(), b.begin(), b.end());
+        return a;
+    };
+    cases.push_back({"rtol=1e-3", loose});
+    cases.push_back({"frictional,rtol=1e-3", with({{"__scene", "shock-frictional"}}, loose)});
+    cases.push_back({"frictional,two-temperature,rtol=1e-3,uniform=300",
+                     with({{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"},
+                           {"continuum.grid", "uniform"}, {"continuum.cells", "300"}},
+                          loose)});
     return cases;
 }
 
@@ -257,10 +270,12 @@ std::vector<StressResult> stress_continuum(const StressOptions& o) {
 }
 
 std::string format_stress_continuum(const std::vector<StressResult>& rs) {
-    std::string s = fmt::format("{:<32} {:>4} {:>8} {:>10} {:>10} {:>10} {:>10}  {}\n", "case", "ok", "max_nu", "min_T",
+    std::size_t w = 32; // the name column fits the longest name
+    for (const auto& r : rs) w = std::max(w, r.name.size());
+    std::string s = fmt::format("{:<{}} {:>4} {:>8} {:>10} {:>10} {:>10} {:>10}  {}\n", "case", w, "ok", "max_nu", "min_T",
                                 "min_n", "mass_drift", "cpu_s/cyc", "error");
     for (const auto& r : rs)
-        s += fmt::format("{:<32} {:>4} {:>8.4f} {:>10.3e} {:>10.3e} {:>10.2e} {:>10.3f}  {}\n", r.name, r.ok ? "yes" : "NO",
+        s += fmt::format("{:<{}} {:>4} {:>8.4f} {:>10.3e} {:>10.3e} {:>10.2e} {:>10.3f}  {}\n", r.name, w, r.ok ? "yes" : "NO",
                          r.max_nu, r.min_T, r.min_n, r.mass_drift, r.cpu_per_cycle, r.error);
     return s;
 }

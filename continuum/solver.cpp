@@ -157,7 +157,8 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         if (observer) observer(integ->time(), U, *sdp);
     };
 
-    // The state at t between the last two accepted steps, linear in time.
+    // The state at t between the last two accepted steps, linear in time. Before a grid's first step,
+    // or after a step of zero length, the only state there is is U, and t is its time.
     auto blend_accepted = [&](double t, std::vector<double>& out) {
         const double t0 = integ->previous_time(), t1 = integ->time();
         if (U_prev.size() != U.size() || !(t1 > t0)) {

@@ -1,7 +1,5 @@
 #include "continuum/sundials_kernels.hpp"
 
-#include "continuum/band_lu.hpp"
-
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -12,6 +10,8 @@
 
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_band.h>
+
+#include "continuum/band_lu.hpp"
 
 namespace granshock::continuum {
 

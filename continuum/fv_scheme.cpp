@@ -287,7 +287,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     kappa_.resize(nloc);
     phi_.resize(nloc);
     csound_.resize(nloc);
-    coef_.resize(nloc);
+    gamma_.resize(nloc);
     Primitive q;
     double dt_lim = std::numeric_limits<double>::infinity();
     // Jacobian support: reuse (mode 2) the per-cell data of the cached state for the cells whose
@@ -296,7 +296,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     const int mode = whole ? cache_mode_ : 0;
     if (mode == 1) {
         cq_.resize(q_.size());
-        ccoef_.resize(nloc);
+        cgamma_.resize(nloc);
         cetab_.resize(nloc);
         ckappa_.resize(nloc);
         cphi_.resize(nloc);
@@ -307,7 +307,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         const int cell = g < 0 ? -1 - g : (g >= M_ ? 2 * M_ - 1 - g : g);
         if (mode == 2 && !changed_[cell]) {
             std::copy_n(&cq_[static_cast<std::size_t>(j) * kPrim], kPrim, &q_[static_cast<std::size_t>(j) * kPrim]);
-            coef_[j] = ccoef_[j];
+            gamma_[j] = cgamma_[j];
             etab_[j] = cetab_[j];
             kappa_[j] = ckappa_[j];
             phi_[j] = cphi_[j];
@@ -320,7 +320,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
                                                 : closure_.sound_speed2(q.n, q.T);
         double* qq = &q_[static_cast<std::size_t>(j) * kPrim];
         qq[0] = q.n; qq[1] = q.w; qq[2] = q.T; qq[3] = q.Theta; qq[4] = c.p;
-        coef_[j] = c;
+        gamma_[j] = c.gamma;
         etab_[j] = c.eta_b();
         kappa_[j] = c.kappa;
         phi_[j] = phi(q.n);
@@ -341,7 +341,7 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         }
         if (mode == 1) {
             std::copy_n(qq, kPrim, &cq_[static_cast<std::size_t>(j) * kPrim]);
-            ccoef_[j] = c;
+            cgamma_[j] = c.gamma;
             cetab_[j] = etab_[j];
             ckappa_[j] = kappa_[j];
             cphi_[j] = phi_[j];
@@ -350,28 +350,36 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     }
     // (A partial re-evaluation has no complete step limit; it keeps the last one.)
     if (mode != 2 && !iterate) last_dt_limit_ = dt_lim;
-    const int np = d == 4 ? kPrim : kPrim - 1; // Theta is reconstructed only when it exists
+    const bool rotation = d == 4; // Theta (primitive 3) is reconstructed only when it exists
     for (int j = 1; j < nloc - 1; ++j) {
         const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];
         const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
         const double* c = &q_[static_cast<std::size_t>(j + 1) * kPrim];
         double* s = &slope_[static_cast<std::size_t>(j) * kPrim];
+        // Each primitive written out (n, w, T, [Theta,] p) rather than looped over through an index map:
+        // the loop and its map were a tenth of prepare()'s own instructions.
         if (uniform_) {
-            for (int k = 0; k < np; ++k) {
-                const int kk = (d == 4 || k < 3) ? k : 4; // skip Theta (index 3) without rotation
-                s[kk] = limiter_(b[kk] - a[kk], c[kk] - b[kk]);
-            }
+            auto limited = [&](int k) { s[k] = limiter_(b[k] - a[k], c[k] - b[k]); };
+            limited(0);
+            limited(1);
+            limited(2);
+            if (rotation) limited(3);
+            limited(4);
         } else {
             // Differences scaled to this cell's width, limited, then bounded by twice the smaller raw
             // difference so that the face values stay between the neighbours (see the header).
             const int g = i0 - 2 + j;
             const double wl = sl_[static_cast<std::size_t>(g) + 2], wr = sr_[static_cast<std::size_t>(g) + 2];
-            for (int k = 0; k < np; ++k) {
-                const int kk = (d == 4 || k < 3) ? k : 4;
-                const double dl = b[kk] - a[kk], dr = c[kk] - b[kk];
+            auto limited = [&](int k) {
+                const double dl = b[k] - a[k], dr = c[k] - b[k];
                 const double lim = 2.0 * std::min(std::abs(dl), std::abs(dr));
-                s[kk] = std::clamp(limiter_(wl * dl, wr * dr), -lim, lim);
-            }
+                s[k] = std::clamp(limiter_(wl * dl, wr * dr), -lim, lim);
+            };
+            limited(0);
+            limited(1);
+            limited(2);
+            if (rotation) limited(3);
+            limited(4);
         }
         // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
         // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
@@ -482,7 +490,7 @@ bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* 
             o[2] += ex.dET;
             o[3] += ex.dETheta;
         } else {
-            o[2] -= coef_[j].gamma;
+            o[2] -= gamma_[j];
         }
         if (extra_) extra_(t, i, o);
     }

@@ -212,8 +212,8 @@ private:
     mutable bool cache_valid_ = false;
     mutable const unsigned char* changed_ = nullptr;
     mutable std::vector<double> cq_, cetab_, ckappa_, cphi_, ccs_;
-    mutable std::vector<Coefficients> ccoef_;
-    mutable std::vector<Coefficients> coef_;
+    // The cooling rate is the only closure coefficient the divergence loop reads after prepare().
+    mutable std::vector<double> cgamma_, gamma_;
     mutable BadState bad_;
 };
 

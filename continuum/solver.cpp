@@ -107,7 +107,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     double min_n = std::numeric_limits<double>::infinity(), min_T = min_n, max_nu = 0.0, max_drift = 0.0;
     // U: the state after the latest accepted step (checked), U_prev: after the one before (same grid).
     std::vector<double> U = is.U0, U_prev, Ue;
-    long sample_blends = 0;
+    long interpolant_blends = 0;
     int cycle = 0;
 
     auto stage = [&]() { return cycle < scene.sampling.transient_cycles ? "transient" : "sampling"; };
@@ -157,17 +157,27 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         if (observer) observer(integ->time(), U, *sdp);
     };
 
-    // The state at t between the last two accepted steps, linear in time. Before a grid's first step,
-    // or after a step of zero length, the only state there is is U, and t is its time.
-    auto blend_accepted = [&](double t, std::vector<double>& out) {
+    // The state at t in [previous_time(), time()] for the sampler and the grid remap: CVODE's interpolant,
+    // unless that leaves the admissible set, which it can between two accepted states (seen: Theta = -0.2
+    // at T = 328 in a hot near-vacuum cell under the lid, two-temperature, 400 uniform cells, rtol 1e-3).
+    // Then the linear blend of the two accepted states, which cannot: n > 0, nu < nu_max, (3/2) n Theta >= 0
+    // and E > m^2 / 2n define a convex set of the conserved unknowns, and both states are mass-exact, so the
+    // blend is too (counted in the stats). Before a grid's first step, or after a step of zero length, the
+    // only state there is is U, and t is its time. False if even that is inadmissible (last_bad_state says
+    // why).
+    auto state_at = [&](double t, std::vector<double>& out) {
+        integ->interpolate(t, out);
+        if (sdp->check(t, out.data())) return true;
+        ++interpolant_blends;
         const double t0 = integ->previous_time(), t1 = integ->time();
         if (U_prev.size() != U.size() || !(t1 > t0)) {
             out = U;
-            return;
+        } else {
+            const double a = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
+            out.resize(U.size());
+            for (std::size_t k = 0; k < U.size(); ++k) out[k] = (1.0 - a) * U_prev[k] + a * U[k];
         }
-        const double a = std::clamp((t - t0) / (t1 - t0), 0.0, 1.0);
-        out.resize(U.size());
-        for (std::size_t k = 0; k < U.size(); ++k) out[k] = (1.0 - a) * U_prev[k] + a * U[k];
+        return sdp->check(t, out.data());
     };
 
     for (cycle = 0; cycle < total_cycles; ++cycle) {
@@ -182,23 +192,16 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         for (;;) {
             for (; next < ev.size() && ev[next].t <= integ->time(); ++next) {
                 const SampleEvent& e = ev[next];
-                integ->interpolate(e.t, Ue);
                 if (e.monitor) {
+                    integ->interpolate(e.t, Ue); // a gradient: admissibility does not matter
                     monitor.add(*sdp, Ue.data());
                 } else if (e.phase >= 0) {
-                    if (!sdp->check(e.t, Ue.data())) {
-                        // CVODE's interpolant can overshoot a bound between two accepted states (seen:
-                        // Theta = -0.2 at T = 328 in a hot near-vacuum cell under the lid, two-temperature,
-                        // 400 uniform cells, rtol 1e-3). Their linear blend cannot: n > 0, nu < nu_max,
-                        // (3/2) n Theta >= 0 and E > m^2 / 2n define a convex set of the conserved unknowns,
-                        // and both states are mass-exact, so the blend is too. Counted in the stats.
-                        blend_accepted(e.t, Ue);
-                        ++sample_blends;
-                        if (!sdp->check(e.t, Ue.data()))
-                            fail("the state at a sampling phase is inadmissible: " + sdp->describe(sdp->last_bad_state()));
-                    }
+                    if (!state_at(e.t, Ue))
+                        fail("the state at a sampling phase is inadmissible: " + sdp->describe(sdp->last_bad_state()));
                     sampler->add_phase(e.phase, e.t, Ue.data());
                 } else {
+                    // The plate stress reads only the wall cells; it is checked to be finite.
+                    integ->interpolate(e.t, Ue);
                     const double P = sdp->wall_stress(Ue.data());
                     if (!std::isfinite(P)) fail("the plate stress is not finite at a sampling instant");
                     sampler->add_pressure(e.fine, e.weight, P);
@@ -211,7 +214,10 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
         if (adapt) {
             // Move the faces to the monitor of this cycle and continue from the remapped state at t_end
             // (grid_adaptation.hpp); the integrator restarts there.
-            integ->interpolate(t_end, U);
+            if (!state_at(t_end, Ue))
+                fail(fmt::format("the state at the end of cycle {} is inadmissible: {}", cycle + 1,
+                                 sdp->describe(sdp->last_bad_state())));
+            U = Ue;
             try {
                 restore_mass(*sdp, U, mass0); // an interpolant's mass is not projected (grid_adaptation.hpp)
             } catch (const std::invalid_argument& e) {
@@ -276,7 +282,7 @@ Profile solve(const Scene& scene, const RunControl& control, const StepObserver&
     }
     p.stats["lid_height"] = sdp->length();
     p.stats["grid_adaptations"] = adaptations;
-    p.stats["sampling_blends"] = static_cast<double>(sample_blends);
+    p.stats["interpolant_blends"] = static_cast<double>(interpolant_blends);
     p.stats["mass_per_area"] = mass0;
     p.stats["mass_relative_drift"] = max_drift;
     p.stats["min_density"] = min_n;

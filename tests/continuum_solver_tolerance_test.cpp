@@ -148,14 +148,14 @@ TEST(ContinuumTolerance, AnOvershootingInterpolantIsSampledFromTheAcceptedStates
     // Between two accepted steps CVODE's interpolant can leave the admissible set: Theta = -0.2 at
     // T = 328 in a hot near-vacuum cell under the lid (two-temperature, 400 uniform cells, rtol 1e-3), and
     // the run stopped in its sampling. Such a phase is now sampled from the linear blend of the two
-    // accepted states, which is admissible; this run needs it twice (sampling_blends).
+    // accepted states, which is admissible; this run needs it twice (interpolant_blends).
     const Scene s = load_scene("shock-frictional",
                                {{"continuum.friction", "two-temperature"}, {"continuum.grid", "uniform"},
                                 {"continuum.cells", "300"}, {"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"},
                                 {"sampling.transient_cycles", "2"}, {"sampling.cycles", "1"}, {"sampling.phases", "20"}});
     Profile p;
     ASSERT_NO_THROW(p = continuum::solve(s, RunControl{}));
-    EXPECT_GE(p.stats.at("sampling_blends"), 1.0);
+    EXPECT_GE(p.stats.at("interpolant_blends"), 1.0);
     EXPECT_GE(*std::min_element(p.Theta.v.begin(), p.Theta.v.end()), 0.0);
     EXPECT_GT(p.stats.at("min_temperature"), 0.0);
     EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-13);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 #include <string>
+#include <type_traits>
 
 #include "md/bytes.hpp"
 #include "md/collision.hpp"
@@ -93,7 +94,7 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
         int k = 0;
         for (int dz = -1; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) nb_off_[k++] = (dz * ny_ + dy) * nx_ + dx;
+                row_off_[k++] = (dz * ny_ + dy) * nx_;
     }
     part_.resize(static_cast<std::size_t>(n_));
     ev_.assign(static_cast<std::size_t>(n_), Event{-1, 0, EventType::none, false});
@@ -272,9 +273,11 @@ void Engine<F>::predict(int i) {
     const double now = now_;
     const double g = g_;
     const double best0 = best;
-    // r_i minus the periodic shift of each occupied neighbour cell's image, x, y, z per image (only
-    // image 0 when no neighbour is a periodic image; entries past those in use are never read).
-    double shift[3 * 27];
+    // r_i minus the periodic shift of each cell image, x, y, z per image. A periodic side has at least 3
+    // cells, so a cell's 27 neighbours wrap at most one way per axis: image bx + 2 by + 4 bz (b = 1 where
+    // that axis wraps), at most 8 images, filled once instead of once per occupied neighbour cell. Only
+    // image 0 is used when no neighbour is a periodic image.
+    double shift[3 * 8];
     // Gather the neighbours of the 27 cells level by level through their lists: the 27 list
     // walks are independent, so their memory loads overlap instead of waiting one on another
     // (pointer chasing through a large system's lists is latency-bound otherwise).
@@ -282,62 +285,70 @@ void Engine<F>::predict(int i) {
     int walk_s[27];
     int nw = 0;
     bool one_image = false;
+    shift[0] = p.r.x;
+    shift[1] = p.r.y;
+    shift[2] = p.r.z;
     if (ix >= 1 && ix <= nx_ - 2 && iy >= 1 && iy <= ny_ - 2 && iz >= 1 && iz <= nz_ - 2) {
         // An interior cell (the common case): all 27 neighbours exist, none is a periodic image, and
         // their indices are fixed offsets from c. Same order as the general loop below (dz, dy, dx),
         // so the candidates - and the tie-break among exactly equal times - are unchanged. Every
         // candidate uses the one image 0.
-        const int* hd = head_.data() + c;
-        shift[0] = p.r.x;
-        shift[1] = p.r.y;
-        shift[2] = p.r.z;
+        // Row by row: a row's three cells are consecutive, so only the 9 row offsets are looked up. (Tried
+        // and not kept: each row as one masked vector load with its occupied heads packed out by a shuffle
+        // (AVX2) or a compress (AVX-512): fewer instructions, but no faster (AVX2) or slower (AVX-512), as
+        // each row's store waits for the previous rows' counts.)
         one_image = true;
-        for (int k = 0; k < 27; ++k) {
-            const int h = hd[nb_off_[k]];
-            walk[nw] = h;
-            walk_s[nw] = 0;
-            nw += h >= 0;
+        const int* hd = head_.data() + c;
+        for (int r = 0; r < 9; ++r) {
+            const int* h = hd + row_off_[r] - 1;
+            for (int d = 0; d < 3; ++d) {
+                const int x = h[d];
+                walk[nw] = x;
+                nw += x >= 0;
+            }
         }
     } else {
-        // A cell on the grid's edge: per axis, the neighbour layers that exist and their periodic
-        // shifts, then the same (dz, dy, dx) order as above. When no layer is a periodic image (a
-        // grain near the plate, say), every candidate uses the one image 0 as in the interior.
+        // A cell on the grid's edge: per axis, the neighbour layers that exist, each with its image
+        // bit, then the same (dz, dy, dx) order as above. When no layer is a periodic image (a grain
+        // near the plate, say), every candidate uses the one image 0 as in the interior.
         int lx[3], ly[3], lz[3];
-        double sx[3], sy[3], sz[3];
+        int bx[3], by[3], bz[3];
+        double wx = 0, wy = 0, wz = 0; // each axis's one nonzero shift, if it wraps
         int mx = 0, my = 0, mz = 0;
-        bool shifted = false;
         for (int d = -1; d <= 1; ++d) {
+            double s;
             int j = ix + d;
-            if (wrap_cell(j, nx_, per_x_, cfg_.lx, sx[mx])) { lx[mx] = j; shifted |= sx[mx] != 0; ++mx; }
+            if (wrap_cell(j, nx_, per_x_, cfg_.lx, s)) { lx[mx] = j; bx[mx] = s != 0; wx = s != 0 ? s : wx; ++mx; }
             j = iy + d;
-            if (wrap_cell(j, ny_, per_y_, cfg_.ly, sy[my])) { ly[my] = j; shifted |= sy[my] != 0; ++my; }
+            if (wrap_cell(j, ny_, per_y_, cfg_.ly, s)) { ly[my] = j; by[my] = 2 * (s != 0); wy = s != 0 ? s : wy; ++my; }
             j = iz + d;
-            if (wrap_cell(j, nz_, per_z_, cfg_.lz, sz[mz])) { lz[mz] = j; shifted |= sz[mz] != 0; ++mz; }
+            if (wrap_cell(j, nz_, per_z_, cfg_.lz, s)) { lz[mz] = j; bz[mz] = 4 * (s != 0); wz = s != 0 ? s : wz; ++mz; }
         }
-        one_image = !shifted;
-        shift[0] = p.r.x;
-        shift[1] = p.r.y;
-        shift[2] = p.r.z;
-        int image = 0;
+        one_image = wx == 0 && wy == 0 && wz == 0;
+        if (!one_image)
+            for (int m = 1; m < 8; ++m) {
+                shift[3 * m + 0] = p.r.x - ((m & 1) ? wx : 0.0);
+                shift[3 * m + 1] = p.r.y - ((m & 2) ? wy : 0.0);
+                shift[3 * m + 2] = p.r.z - ((m & 4) ? wz : 0.0);
+            }
         for (int a = 0; a < mz; ++a)
             for (int b = 0; b < my; ++b) {
                 const int row = (lz[a] * ny_ + ly[b]) * nx_;
+                const int sab = bz[a] + by[b];
                 for (int k = 0; k < mx; ++k) {
                     const int h = head_[static_cast<std::size_t>(row + lx[k])];
-                    if (shifted) {
-                        shift[3 * image + 0] = p.r.x - sx[k]; // r_i minus the image shift
-                        shift[3 * image + 1] = p.r.y - sy[b];
-                        shift[3 * image + 2] = p.r.z - sz[a];
-                    }
                     walk[nw] = h;
-                    walk_s[nw] = image;
+                    walk_s[nw] = sab + bx[k];
                     nw += h >= 0;
-                    image += shifted & (h >= 0);
                 }
             }
     }
+    // The walk. With one image (an interior cell, or an edge cell with no periodic neighbour) every
+    // candidate's image is 0, and neither the walk nor the screen's input carries it: the image stores
+    // were a fifth of the walk's instructions. cand_s_ then holds stale values, which the screen may
+    // copy to surv_s_ but nothing reads (the survivors below use image 0).
     std::size_t nc = 0;
-    {
+    auto gather = [&](auto with_images) {
         const int* nxt = next_.data();
         while (nw > 0) {
             if (cand_j_.size() < nc + 27 + pad) grow_scratch(nc);
@@ -347,17 +358,19 @@ void Engine<F>::predict(int i) {
             for (int k = 0; k < nw; ++k) {
                 const int j = walk[k];
                 oj[k] = j;
-                os[k] = walk_s[k];
+                if constexpr (decltype(with_images)::value) os[k] = walk_s[k];
                 __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen below
                 const int nx = nxt[j];
                 walk[m] = nx;
-                walk_s[m] = walk_s[k];
+                if constexpr (decltype(with_images)::value) walk_s[m] = walk_s[k];
                 m += nx >= 0;
             }
             nc += static_cast<std::size_t>(nw);
             nw = m;
         }
-    }
+    };
+    if (one_image) gather(std::false_type{});
+    else gather(std::true_type{});
     // The screen (md/pair_screen.hpp) keeps the candidates that could beat the best time known before
     // the pairs; the arrays are padded with i itself, which it never keeps.
     for (std::size_t k = nc; k < nc + pad; ++k) {
@@ -384,7 +397,7 @@ void Engine<F>::predict(int i) {
         const int j = surv_j_[k];
         const Particle& q = part_[static_cast<std::size_t>(j)];
         const double dt = now - q.t;
-        const double* ri = shift + 3 * surv_s_[k];
+        const double* ri = one_image ? shift : shift + 3 * surv_s_[k];
         const Vec3 dr{ri[0] - (q.r.x + q.v.x * dt), ri[1] - (q.r.y + q.v.y * dt),
                       ri[2] - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
         const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};

@@ -196,7 +196,7 @@ private:
     bool per_x_ = true, per_y_ = true, per_z_ = false;
     double now_ = 0;
     long long same_time_run_ = 0;
-    int nb_off_[27] = {}; // cell-index offsets of the 27 neighbours of an interior cell (dz, dy, dx order)
+    int row_off_[9] = {}; // cell-index offsets of the middle cells of an interior cell's 9 neighbour rows (dz, dy order)
 
     std::vector<Particle> part_;
     std::vector<Event> ev_;

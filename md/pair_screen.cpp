@@ -49,8 +49,8 @@ std::size_t pair_screen_sse2(const ScreenInput& in, int* out_j, int* out_s) {
         const int s0 = cs[k], s1 = cs[k + 1];
         const double* q0 = P + static_cast<std::size_t>(j0) * 8;
         const double* q1 = P + static_cast<std::size_t>(j1) * 8;
-        const double* r0 = R + 3 * s0;
-        const double* r1 = R + 3 * s1;
+        const double* r0 = in.one_image ? R : R + 3 * s0;
+        const double* r1 = in.one_image ? R : R + 3 * s1;
         const __m128d rx = _mm_set_pd(q1[0], q0[0]), ry = _mm_set_pd(q1[1], q0[1]), rz = _mm_set_pd(q1[2], q0[2]),
                       qt = _mm_set_pd(q1[3], q0[3]);
         const __m128d vx = _mm_set_pd(q1[4], q0[4]), vy = _mm_set_pd(q1[5], q0[5]), vz = _mm_set_pd(q1[6], q0[6]);
@@ -78,7 +78,7 @@ std::size_t pair_screen_sse2(const ScreenInput& in, int* out_j, int* out_s) {
     for (; k < in.n; ++k) {
         out_j[ns] = cj[k];
         out_s[ns] = cs[k];
-        ns += keep_one(in, cj[k], cs[k]);
+        ns += keep_one(in, cj[k], in.one_image ? 0 : cs[k]);
     }
     return ns;
 }

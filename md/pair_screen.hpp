@@ -27,7 +27,8 @@ struct ScreenInput {
     const int* image = nullptr;      //   past n (the engine pads them with i, which is never kept)
     std::size_t n = 0;
     const double* ref = nullptr;     // ref[3 s + 0..2]: r_i minus the periodic shift of image s
-    bool one_image = false;          // every image is 0 (an interior cell): ref[0..2] for all
+    bool one_image = false;          // every image is 0 (an interior cell): ref[0..2] for all, and
+                                     //   `image` is not read (its entries are copied to out_s, unused)
     double vx = 0, vy = 0, vz = 0;   // v_i at now
     double now = 0, g = 0, best0 = 0;
     int self = -1;                   // i

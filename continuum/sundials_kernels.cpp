@@ -19,10 +19,21 @@ namespace {
 
 // ----- serial N_Vector operations (the formulas of the N_Vector API documentation) -----
 
+// The elementwise kernels are also compiled for AVX2 and picked at load time (GCC's function
+// multiversioning): four doubles per instruction instead of two. Each element gets the same IEEE
+// operations in the same order ("avx2" does not enable FMA, so nothing is contracted), so the results are
+// the SSE2 build's bit for bit. The reductions (norms, minima) are left alone: vectorising a sum would
+// reorder it.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define GRANSHOCK_ELEMENTWISE __attribute__((target_clones("avx2", "default")))
+#else
+#define GRANSHOCK_ELEMENTWISE
+#endif
+
 inline double* dat(N_Vector v) { return NV_DATA_S(v); }
 inline sunindextype len(N_Vector v) { return NV_LENGTH_S(v); }
 
-void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void linear_sum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
     const double* xd = dat(x);
     const double* yd = dat(y);
     double* zd = dat(z);
@@ -35,7 +46,7 @@ void set_const(realtype c, N_Vector z) {
     std::fill(zd, zd + len(z), c);
 }
 
-void prod(N_Vector x, N_Vector y, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void prod(N_Vector x, N_Vector y, N_Vector z) {
     const double* xd = dat(x);
     const double* yd = dat(y);
     double* zd = dat(z);
@@ -43,7 +54,7 @@ void prod(N_Vector x, N_Vector y, N_Vector z) {
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] * yd[i];
 }
 
-void div(N_Vector x, N_Vector y, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void div(N_Vector x, N_Vector y, N_Vector z) {
     const double* xd = dat(x);
     const double* yd = dat(y);
     double* zd = dat(z);
@@ -51,28 +62,28 @@ void div(N_Vector x, N_Vector y, N_Vector z) {
     for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i] / yd[i];
 }
 
-void scale(realtype c, N_Vector x, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void scale(realtype c, N_Vector x, N_Vector z) {
     const double* xd = dat(x);
     double* zd = dat(z);
     const sunindextype n = len(x);
     for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
 }
 
-void abs_value(N_Vector x, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void abs_value(N_Vector x, N_Vector z) {
     const double* xd = dat(x);
     double* zd = dat(z);
     const sunindextype n = len(x);
     for (sunindextype i = 0; i < n; ++i) zd[i] = std::abs(xd[i]);
 }
 
-void inv(N_Vector x, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void inv(N_Vector x, N_Vector z) {
     const double* xd = dat(x);
     double* zd = dat(z);
     const sunindextype n = len(x);
     for (sunindextype i = 0; i < n; ++i) zd[i] = 1.0 / xd[i];
 }
 
-void add_const(N_Vector x, realtype b, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void add_const(N_Vector x, realtype b, N_Vector z) {
     const double* xd = dat(x);
     double* zd = dat(z);
     const sunindextype n = len(x);
@@ -120,7 +131,7 @@ realtype wrms_norm_mask(N_Vector x, N_Vector w, N_Vector id) {
     return std::sqrt(wsqr_sum_mask(x, w, id) / static_cast<double>(len(x)));
 }
 
-void compare(realtype c, N_Vector x, N_Vector z) {
+GRANSHOCK_ELEMENTWISE void compare(realtype c, N_Vector x, N_Vector z) {
     const double* xd = dat(x);
     double* zd = dat(z);
     const sunindextype n = len(x);
@@ -163,7 +174,7 @@ realtype min_quotient(N_Vector num, N_Vector denom) {
 }
 
 // z = sum_k c_k X_k, element by element (so z may be any of the X_k).
-int linear_combination(int nv, realtype* c, N_Vector* X, N_Vector z) {
+GRANSHOCK_ELEMENTWISE int linear_combination(int nv, realtype* c, N_Vector* X, N_Vector z) {
     if (nv < 1) return -1;
     double* zd = dat(z);
     const sunindextype n = len(z);
@@ -185,7 +196,7 @@ int linear_combination(int nv, realtype* c, N_Vector* X, N_Vector z) {
 }
 
 // Z_k = a_k x + Y_k.
-int scale_add_multi(int nv, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+GRANSHOCK_ELEMENTWISE int scale_add_multi(int nv, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
     if (nv < 1) return -1;
     const double* xd = dat(x);
     const sunindextype n = len(x);
@@ -221,7 +232,7 @@ int band_copy(SUNMatrix A, SUNMatrix B) {
 }
 
 // A = c A + I.
-int band_scale_add_identity(realtype c, SUNMatrix A) {
+GRANSHOCK_ELEMENTWISE int band_scale_add_identity(realtype c, SUNMatrix A) {
     double* d = SM_DATA_B(A);
     const sunindextype nd = SM_LDATA_B(A);
     for (sunindextype k = 0; k < nd; ++k) d[k] *= c;

@@ -259,6 +259,59 @@ bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, doubl
     }
 }
 
+// Limited slopes of slots 1 .. nloc-2 (the wall and lid cells are redone by prepare()); see prepare().
+template <SlopeLimiter L>
+void Semidiscretization::limit_slopes(int i0, int nloc) const {
+    const bool rotation = dof_ == 4; // Theta (primitive 3) is reconstructed only when it exists
+    // The registered limiter, inlined when it is one of the built-in rules (L), else called through
+    // its pointer (the calls were 2 % of a frictionless run's instructions).
+    auto limiter = [this](double dl, double dr) {
+        if constexpr (L != nullptr) return L(dl, dr);
+        else return limiter_(dl, dr);
+    };
+    for (int j = 1; j < nloc - 1; ++j) {
+        const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];
+        const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
+        const double* c = &q_[static_cast<std::size_t>(j + 1) * kPrim];
+        double* s = &slope_[static_cast<std::size_t>(j) * kPrim];
+        // Each primitive written out (n, w, T, [Theta,] p) rather than looped over through an index map:
+        // the loop and its map were a tenth of prepare()'s own instructions.
+        if (uniform_) {
+            auto limited = [&](int k) { s[k] = limiter(b[k] - a[k], c[k] - b[k]); };
+            limited(0);
+            limited(1);
+            limited(2);
+            if (rotation) limited(3);
+            limited(4);
+        } else {
+            // Differences scaled to this cell's width, limited, then bounded by twice the smaller raw
+            // difference so that the face values stay between the neighbours (see the header).
+            const int g = i0 - 2 + j;
+            const double wl = sl_[static_cast<std::size_t>(g) + 2], wr = sr_[static_cast<std::size_t>(g) + 2];
+            auto limited = [&](int k) {
+                const double dl = b[k] - a[k], dr = c[k] - b[k];
+                const double lim = 2.0 * std::min(std::abs(dl), std::abs(dr));
+                s[k] = std::clamp(limiter(wl * dl, wr * dr), -lim, lim);
+            };
+            limited(0);
+            limited(1);
+            limited(2);
+            if (rotation) limited(3);
+            limited(4);
+        }
+        // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
+        // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
+        // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
+        // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
+        // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
+        // most grids). With the bound, every loss of a cell's thermal energy through its own face states
+        // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
+        // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
+        // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
+        s[1] = std::clamp(s[1], -2.0 * csound_[j], 2.0 * csound_[j]);
+    }
+}
+
 // Everything the faces of slots 1 .. nloc-2 need: mirror ghosts, primitives (n, w, T, Theta, p) of all
 // slots, their closure coefficients and sound speeds, the floor factors, and limited slopes of slots
 // 1 .. nloc-2. Slot j holds cell i0 - 2 + j. One closure evaluation per cell: the faces reconstruct p
@@ -350,48 +403,10 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     }
     // (A partial re-evaluation has no complete step limit; it keeps the last one.)
     if (mode != 2 && !iterate) last_dt_limit_ = dt_lim;
-    const bool rotation = d == 4; // Theta (primitive 3) is reconstructed only when it exists
-    for (int j = 1; j < nloc - 1; ++j) {
-        const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];
-        const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
-        const double* c = &q_[static_cast<std::size_t>(j + 1) * kPrim];
-        double* s = &slope_[static_cast<std::size_t>(j) * kPrim];
-        // Each primitive written out (n, w, T, [Theta,] p) rather than looped over through an index map:
-        // the loop and its map were a tenth of prepare()'s own instructions.
-        if (uniform_) {
-            auto limited = [&](int k) { s[k] = limiter_(b[k] - a[k], c[k] - b[k]); };
-            limited(0);
-            limited(1);
-            limited(2);
-            if (rotation) limited(3);
-            limited(4);
-        } else {
-            // Differences scaled to this cell's width, limited, then bounded by twice the smaller raw
-            // difference so that the face values stay between the neighbours (see the header).
-            const int g = i0 - 2 + j;
-            const double wl = sl_[static_cast<std::size_t>(g) + 2], wr = sr_[static_cast<std::size_t>(g) + 2];
-            auto limited = [&](int k) {
-                const double dl = b[k] - a[k], dr = c[k] - b[k];
-                const double lim = 2.0 * std::min(std::abs(dl), std::abs(dr));
-                s[k] = std::clamp(limiter_(wl * dl, wr * dr), -lim, lim);
-            };
-            limited(0);
-            limited(1);
-            limited(2);
-            if (rotation) limited(3);
-            limited(4);
-        }
-        // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
-        // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
-        // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
-        // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
-        // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
-        // most grids). With the bound, every loss of a cell's thermal energy through its own face states
-        // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
-        // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
-        // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
-        s[1] = std::clamp(s[1], -2.0 * csound_[j], 2.0 * csound_[j]);
-    }
+    if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer>(i0, nloc);
+    else if (limiter_ == &limiter_rules::minmod) limit_slopes<&limiter_rules::minmod>(i0, nloc);
+    else if (limiter_ == &limiter_rules::monotonized_central) limit_slopes<&limiter_rules::monotonized_central>(i0, nloc);
+    else limit_slopes<nullptr>(i0, nloc);
     // Wall and lid. The mirror ghosts encode the physical conditions of w (odd, w = 0) and of T and
     // Theta (even, adiabatic), but n and p have a real gradient at the wall under gravity (dp/dz = n g):
     // mirrored, the wall cell would look like an extremum, the limiter would flatten it and the scheme

@@ -179,6 +179,8 @@ private:
     static constexpr int kPrim = 5; // reconstructed primitives per cell: n, w, T, Theta, p
     bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const;
     bool prepare(double t, double* Ug, int i0, int nloc, bool iterate = false) const;
+    template <SlopeLimiter L>
+    void limit_slopes(int i0, int nloc) const;
     void face_total(int f, int i0, double* F) const;
     bool to_primitive(const double* u, int cell, double t, Primitive& q, bool iterate) const;
     // The density that a cell's velocity, temperature and closures see (see "Below the floor").

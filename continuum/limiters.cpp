@@ -9,28 +9,9 @@ namespace granshock::continuum {
 
 namespace {
 
-double minmod(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
-    return dl > 0.0 ? std::min(dl, dr) : std::max(dl, dr);
-}
-
-// Monotonised central (van Leer 1977): the central slope, limited by twice either one-sided slope.
-double monotonized_central(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
-    const double c = 0.5 * (dl + dr);
-    const double s = dl > 0.0 ? 1.0 : -1.0;
-    return s * std::min({std::abs(c), 2.0 * std::abs(dl), 2.0 * std::abs(dr)});
-}
-
-// Van Leer's harmonic limiter: smooth away from extrema, which the Newton solvers appreciate.
-double van_leer(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
-    return 2.0 * dl * dr / (dl + dr);
-}
-
 std::map<std::string, SlopeLimiter>& registry() {
     static std::map<std::string, SlopeLimiter> r{
-        {"minmod", &minmod}, {"mc", &monotonized_central}, {"vanleer", &van_leer}};
+        {"minmod", &limiter_rules::minmod}, {"mc", &limiter_rules::monotonized_central}, {"vanleer", &limiter_rules::van_leer}};
     return r;
 }
 

@@ -5,12 +5,39 @@
 // |s| <= 2 min(|dl|, |dr|), so the face values q_i +- s/2 lie between the neighbouring cell values.
 // That bound is what keeps reconstructed densities and temperatures positive and below nu_max
 // whenever the cell averages are (fv_scheme.hpp relies on it).
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
 namespace granshock::continuum {
 
 using SlopeLimiter = double (*)(double dl, double dr);
+
+// The built-in limiters, visible here so that the scheme's slope loop can inline the one in use
+// (fv_scheme.cpp); the registry holds these same functions.
+namespace limiter_rules {
+
+inline double minmod(double dl, double dr) {
+    if (dl * dr <= 0.0) return 0.0;
+    return dl > 0.0 ? std::min(dl, dr) : std::max(dl, dr);
+}
+
+// Monotonised central (van Leer 1977): the central slope, limited by twice either one-sided slope.
+inline double monotonized_central(double dl, double dr) {
+    if (dl * dr <= 0.0) return 0.0;
+    const double c = 0.5 * (dl + dr);
+    const double s = dl > 0.0 ? 1.0 : -1.0;
+    return s * std::min({std::abs(c), 2.0 * std::abs(dl), 2.0 * std::abs(dr)});
+}
+
+// Van Leer's harmonic limiter: smooth away from extrema, which the Newton solvers appreciate.
+inline double van_leer(double dl, double dr) {
+    if (dl * dr <= 0.0) return 0.0;
+    return 2.0 * dl * dr / (dl + dr);
+}
+
+} // namespace limiter_rules
 
 // The limiter registered under `name`; throws std::invalid_argument naming the known ones.
 SlopeLimiter find_limiter(const std::string& name);

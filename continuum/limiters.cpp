@@ -1,7 +1,5 @@
 #include "continuum/limiters.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <map>
 #include <stdexcept>
 

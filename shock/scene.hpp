@@ -103,6 +103,14 @@ struct Scene {
     bool frictionless() const { return grain_grain.frictionless() && grain_wall.frictionless(); }
 };
 
+// Scene overrides (key, value), applied in order: a later value for the same key wins.
+using SceneOverrides = std::vector<std::pair<std::string, std::string>>;
+// a's overrides, then b's.
+inline SceneOverrides concat_overrides(SceneOverrides a, const SceneOverrides& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+}
+
 // Parse, apply overrides (dotted keys, values in TOML syntax; bare words are taken as strings),
 // fill defaults and validate. `origin` names the input in error messages. Throws SceneError.
 Scene parse_scene(const std::string& text, const std::string& origin,

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "continuum/closures.hpp"

@@ -20,7 +20,7 @@ namespace granshock::validation {
 
 namespace {
 
-using Overrides = std::vector<std::pair<std::string, std::string>>;
+using Overrides = SceneOverrides;
 
 std::string num(double v) { return fmt::format("{}", v); }
 
@@ -176,14 +176,10 @@ std::vector<std::pair<std::string, Overrides>> stress_cases() {
     // Loose tolerances: CVODE's steps and interpolants come closer to the bounds. (Session 8: 25 of 27
     // two-temperature runs at rtol 1e-2 .. 1e-4 stopped on a round-off or interpolated Theta < 0.)
     const Overrides loose = {{"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"}};
-    auto with = [](Overrides a, const Overrides& b) {
-        a.insert(a.end(), b.begin(), b.end());
-        return a;
-    };
     cases.push_back({"rtol=1e-3", loose});
-    cases.push_back({"frictional,rtol=1e-3", with({{"__scene", "shock-frictional"}}, loose)});
+    cases.push_back({"frictional,rtol=1e-3", concat_overrides({{"__scene", "shock-frictional"}}, loose)});
     cases.push_back({"frictional,two-temperature,rtol=1e-3,uniform=300",
-                     with({{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"},
+                     concat_overrides({{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"},
                            {"continuum.grid", "uniform"}, {"continuum.cells", "300"}},
                           loose)});
     return cases;

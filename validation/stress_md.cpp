@@ -15,7 +15,7 @@ namespace granshock::validation {
 
 namespace {
 
-using Overrides = std::vector<std::pair<std::string, std::string>>;
+using Overrides = SceneOverrides;
 
 std::string num(double v) { return fmt::format("{}", v); }
 
@@ -28,10 +28,6 @@ struct Case {
 // Both contact kinds get the same collision parameter, as in the default scenes.
 Overrides both(const std::string& key, double v) {
     return {{"grain_grain." + key, num(v)}, {"grain_wall." + key, num(v)}};
-}
-Overrides cat(Overrides a, const Overrides& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
 }
 
 // The sweep. Base values (frictional default scene): e0 0.9, mu 0.5, beta0 0.35, Gamma 3, f* 0.3.
@@ -56,14 +52,15 @@ std::vector<Case> all_cases(bool quick) {
     for (double f : {0.15, 0.2, 0.6, 1.0}) c.push_back({fmt::format("fstar={}", f), {{"drive.fstar", num(f)}}});
     for (int n : {100, 200, 2000, 10000, 50000, 200000}) c.push_back({fmt::format("N={}", n), {}, n});
     // Combined extremes.
-    c.push_back({"gamma=8,e0=0.3", cat({{"drive.gamma", "8"}}, both("e0", 0.3))});
-    c.push_back({"fstar=0.15,e0=0.3", cat({{"drive.fstar", "0.15"}}, both("e0", 0.3))});
+    c.push_back({"gamma=8,e0=0.3", concat_overrides({{"drive.gamma", "8"}}, both("e0", 0.3))});
+    c.push_back({"fstar=0.15,e0=0.3", concat_overrides({{"drive.fstar", "0.15"}}, both("e0", 0.3))});
     c.push_back({"gamma=8,fstar=1", {{"drive.gamma", "8"}, {"drive.fstar", "1"}}});
-    c.push_back({"gamma=1.2,e0=1", cat({{"drive.gamma", "1.2"}}, both("e0", 1.0))});
-    c.push_back({"e0=0.3,mu=1,beta0=1", cat(both("e0", 0.3), cat(both("mu", 1.0), both("beta0", 1.0)))});
+    c.push_back({"gamma=1.2,e0=1", concat_overrides({{"drive.gamma", "1.2"}}, both("e0", 1.0))});
+    c.push_back({"e0=0.3,mu=1,beta0=1",
+                 concat_overrides(both("e0", 0.3), concat_overrides(both("mu", 1.0), both("beta0", 1.0)))});
     c.push_back({"gamma=8,fstar=0.15,e0=0.3,mu=1,beta0=1",
-                 cat({{"drive.gamma", "8"}, {"drive.fstar", "0.15"}},
-                     cat(both("e0", 0.3), cat(both("mu", 1.0), both("beta0", 1.0))))});
+                 concat_overrides({{"drive.gamma", "8"}, {"drive.fstar", "0.15"}},
+                     concat_overrides(both("e0", 0.3), concat_overrides(both("mu", 1.0), both("beta0", 1.0))))});
     return c;
 }
 
@@ -90,7 +87,7 @@ MdStressResult run_case(const MdStressOptions& o, const Case& c, double tc) {
                     {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
                     {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)},
                     {"md.tc", num(tc)}, {"md.max_overlap", num(md_stress_max_overlap)}};
-    ov = cat(ov, c.ov);
+    ov = concat_overrides(ov, c.ov);
     const RunTimer timer; // CPU time: the runs are single-threaded and the machine is shared
     try {
         const Scene s = load_scene(o.scene, ov);

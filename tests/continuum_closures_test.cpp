@@ -7,6 +7,7 @@
 #include "continuum/quadrature.hpp"
 #include "continuum/restitution.hpp"
 #include "shock/scene.hpp"
+#include "tests/closure_test_scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -35,25 +36,10 @@ double e_of_T(double e0, double T) { return std::max(e0, 1.0 - (1.0 - e0) * std:
 
 Scene scene(const std::string& closure, const std::string& restitution, const std::string& friction,
             CollisionParams gg = {0.9, 0.0, -1.0}, CollisionParams gw = {0.8, 0.0, -1.0}) {
-    Scene s;
-    s.name = "closure-test";
-    s.grains = 3938;
-    s.lx = s.ly = 20.0;
-    s.drive.gamma = 3.0;
-    s.drive.fstar = 0.3;
-    s.drive.frequency = 0.3 / std::sqrt(s.depth());
-    s.drive.amplitude = 3.0 / std::pow(2.0 * PI * s.drive.frequency, 2);
-    s.grain_grain = gg;
-    s.grain_wall = gw;
-    s.continuum.closure = closure;
-    s.continuum.restitution = restitution;
-    s.continuum.friction = friction;
-    return s;
+    return test_support::closure_test_scene("closure-test", closure, restitution, friction, gg, gw);
 }
 
-void expect_rel(double got, double want, double tol, const std::string& what) {
-    EXPECT_NEAR(got, want, tol * std::max(std::abs(want), 1e-300)) << what;
-}
+using test_support::expect_rel;
 
 } // namespace
 

@@ -6,6 +6,7 @@
 #include "continuum/friction.hpp"
 #include "continuum/restitution.hpp"
 #include "shock/scene.hpp"
+#include "tests/closure_test_scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -26,24 +27,11 @@ const CollisionParams moon{0.9, 0.5, 0.35}; // Moon, Swift & Swinney 2004
 
 Scene scene(const std::string& restitution, const std::string& friction, CollisionParams gg = moon,
             CollisionParams gw = moon) {
-    Scene s;
-    s.name = "friction-test";
-    s.grains = 3938;
-    s.lx = s.ly = 20.0;
-    s.drive.gamma = 3.0;
-    s.drive.fstar = 0.3;
-    s.drive.frequency = 0.3 / std::sqrt(s.depth());
-    s.drive.amplitude = 3.0 / std::pow(2.0 * PI * s.drive.frequency, 2);
-    s.grain_grain = gg;
-    s.grain_wall = gw;
-    s.continuum.restitution = restitution;
-    s.continuum.friction = friction;
-    return s;
+    // The closure set is the scene's default ("bougie").
+    return test_support::closure_test_scene("friction-test", Scene{}.continuum.closure, restitution, friction, gg, gw);
 }
 
-void expect_rel(double got, double want, double tol, const std::string& what) {
-    EXPECT_NEAR(got, want, tol * std::max(std::abs(want), 1e-300)) << what;
-}
+using test_support::expect_rel;
 
 } // namespace
 

@@ -75,6 +75,24 @@ TEST(MdCollision, RestitutionLaw) {
 }
 
 // Identities of a pair collision, given the states before and after and the outcome.
+// Coulomb's law for the impulse J (per unit mass) of a collision along n: |J_t| <= mu |J_n| on the
+// rolling branch (where beta = beta0), equality on the sliding branch, and no tangential impulse when the
+// tangential restitution is -1 (smooth spheres). abs_tol: the equalities' tolerance.
+void expect_coulomb(const Vec3& J, const Vec3& n, const CollisionOutcome& o, const CollisionParams& p, double abs_tol) {
+    const double Jn = std::fabs(dot(J, n));
+    const double Jt = norm(J - dot(J, n) * n);
+    if (o.beta > -1) {
+        if (o.sticking) {
+            EXPECT_EQ(o.beta, p.beta0);
+            EXPECT_LE(Jt, p.mu * Jn * (1 + 1e-12) + 1e-15);
+        } else {
+            EXPECT_NEAR(Jt, p.mu * Jn, abs_tol);
+        }
+    } else {
+        EXPECT_NEAR(Jt, 0, abs_tol);
+    }
+}
+
 void check_pair(const Vec3& vi0, const Vec3& wi0, const Vec3& vj0, const Vec3& wj0, const Vec3& vi,
                 const Vec3& wi, const Vec3& vj, const Vec3& wj, const Vec3& n, const CollisionParams& p,
                 const CollisionOutcome& o) {
@@ -106,20 +124,8 @@ void check_pair(const Vec3& vi0, const Vec3& wi0, const Vec3& vj0, const Vec3& w
     EXPECT_GE(o.beta, -1);
     EXPECT_LE(o.beta, p.beta0);
     EXPECT_DOUBLE_EQ(o.work, 0);
-    // Coulomb: |J_t| <= mu |J_n|, with equality on the sliding branch.
-    const Vec3 J = vi - vi0;
-    const double Jn = std::fabs(dot(J, n));
-    const double Jt = norm(J - dot(J, n) * n);
-    if (o.beta > -1) {
-        if (o.sticking) {
-            EXPECT_EQ(o.beta, p.beta0);
-            EXPECT_LE(Jt, p.mu * Jn * (1 + 1e-12) + 1e-15);
-        } else {
-            EXPECT_NEAR(Jt, p.mu * Jn, tol * vscale);
-        }
-    } else {
-        EXPECT_NEAR(Jt, 0, tol * vscale);
-    }
+    // Coulomb, for the velocity change of particle i (unit mass).
+    expect_coulomb(vi - vi0, n, o, p, tol * vscale);
 }
 
 TEST(MdCollision, SmoothPairIdentities) {
@@ -251,19 +257,7 @@ void check_wall(const Vec3& v0, const Vec3& w0, const Vec3& v, const Vec3& w, co
     EXPECT_NEAR(ke(v, w) - ke(v0, w0), o.work - o.dE, tol * (ke(v0, w0) + escale));
     EXPECT_NEAR(o.work, dot(V, v - v0), tol * escale);
     // Coulomb with the grain's full mass.
-    const Vec3 J = v - v0;
-    const double Jn = std::fabs(dot(J, n));
-    const double Jt = norm(J - dot(J, n) * n);
-    if (o.beta > -1) {
-        if (o.sticking) {
-            EXPECT_EQ(o.beta, p.beta0);
-            EXPECT_LE(Jt, p.mu * Jn * (1 + 1e-12) + 1e-15);
-        } else {
-            EXPECT_NEAR(Jt, p.mu * Jn, tol * vscale);
-        }
-    } else {
-        EXPECT_NEAR(Jt, 0, tol * vscale);
-    }
+    expect_coulomb(v - v0, n, o, p, tol * vscale);
 }
 
 TEST(MdCollision, WallIdentitiesBothBranches) {

@@ -20,14 +20,12 @@ namespace granshock::validation {
 
 namespace {
 
-using Overrides = SceneOverrides;
-
 std::string num(double v) { return fmt::format("{}", v); }
 
-Profile run(const std::string& scene, const Overrides& ov) { return continuum::solve(load_scene(scene, ov), RunControl{}); }
+Profile run(const std::string& scene, const SceneOverrides& ov) { return continuum::solve(load_scene(scene, ov), RunControl{}); }
 
-Overrides base_overrides(const ContinuumBenchOptions& o, const std::string& scene, const std::string& integ, int cells,
-                         double rtol, const std::string& limiter) {
+SceneOverrides base_overrides(const ContinuumBenchOptions& o, const std::string& scene, const std::string& integ,
+                              int cells, double rtol, const std::string& limiter) {
     const auto it = o.transient_cycles_of_scene.find(scene);
     const int transient = it != o.transient_cycles_of_scene.end() ? it->second : o.transient_cycles;
     return {{"continuum.integrator", integ}, {"continuum.cells", std::to_string(cells)}, {"continuum.limiter", limiter},
@@ -54,7 +52,7 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
         log(fmt::format("{}: reference, sundials rtol {} on {} cells", scene, o.reference_rtol, o.reference_cells));
         // The reference's grid is set, not the scene's default (now stretched), so every variant and every
         // stored reference file is measured against the same fine uniform solution.
-        Overrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
+        SceneOverrides ref_ov = base_overrides(o, scene, "sundials", o.reference_cells, o.reference_rtol, o.reference_limiter);
         ref_ov.push_back({"continuum.grid", o.reference_grid});
         Profile ref;
         std::string ref_path;
@@ -118,9 +116,8 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
                     }
                     log(fmt::format("{}: {} {} {} cells rtol {}", scene, integ, limiter, cells, rtol));
                     try {
-                        Overrides ov = base_overrides(o, scene, integ, cells, rtol, limiter);
-                        ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());
-                        const Profile p = run(scene, ov);
+                        const Profile p =
+                            run(scene, concat_overrides(base_overrides(o, scene, integ, cells, rtol, limiter), o.overrides));
                         const auto [enu, eT] = profile_errors(p, ref);
                         r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
                         r.wall_per_cycle = p.stats.at("wall_seconds_per_cycle");
@@ -156,8 +153,8 @@ std::string format_bench_continuum(const std::vector<ContinuumBenchRow>& rows) {
 
 namespace {
 
-std::vector<std::pair<std::string, Overrides>> stress_cases() {
-    std::vector<std::pair<std::string, Overrides>> cases;
+std::vector<std::pair<std::string, SceneOverrides>> stress_cases() {
+    std::vector<std::pair<std::string, SceneOverrides>> cases;
     for (double g : {1.2, 2.0, 3.0, 5.0, 8.0}) cases.push_back({fmt::format("gamma={}", g), {{"drive.gamma", num(g)}}});
     for (double f : {0.15, 0.3, 0.6, 1.0}) cases.push_back({fmt::format("fstar={}", f), {{"drive.fstar", num(f)}}});
     for (double e : {0.3, 0.6, 0.9, 0.99})
@@ -175,13 +172,13 @@ std::vector<std::pair<std::string, Overrides>> stress_cases() {
     cases.push_back({"inelastic plate", {{"continuum.plate_bc", "inelastic"}}});
     // Loose tolerances: CVODE's steps and interpolants come closer to the bounds. (Session 8: 25 of 27
     // two-temperature runs at rtol 1e-2 .. 1e-4 stopped on a round-off or interpolated Theta < 0.)
-    const Overrides loose = {{"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"}};
+    const SceneOverrides loose = {{"continuum.rtol", "1e-3"}, {"continuum.atol", "1e-5"}};
     cases.push_back({"rtol=1e-3", loose});
     cases.push_back({"frictional,rtol=1e-3", concat_overrides({{"__scene", "shock-frictional"}}, loose)});
     cases.push_back({"frictional,two-temperature,rtol=1e-3,uniform=300",
                      concat_overrides({{"__scene", "shock-frictional"}, {"continuum.friction", "two-temperature"},
-                           {"continuum.grid", "uniform"}, {"continuum.cells", "300"}},
-                          loose)});
+                                       {"continuum.grid", "uniform"}, {"continuum.cells", "300"}},
+                                      loose)});
     return cases;
 }
 
@@ -228,7 +225,7 @@ nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>
 }
 
 std::vector<StressResult> stress_continuum(const StressOptions& o) {
-    std::vector<std::pair<std::string, Overrides>> cases = stress_cases();
+    std::vector<std::pair<std::string, SceneOverrides>> cases = stress_cases();
     if (!o.cases.empty()) {
         for (const auto& c : o.cases)
             if (std::none_of(cases.begin(), cases.end(), [&](const auto& k) { return k.first == c; }))
@@ -238,9 +235,9 @@ std::vector<StressResult> stress_continuum(const StressOptions& o) {
     std::vector<StressResult> out;
     for (auto& [name, ov0] : cases) {
         std::string scene = "shock-frictionless";
-        Overrides ov = {{"continuum.integrator", o.integrator}, {"continuum.cells", "200"},
-                        {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
-                        {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", "10"}};
+        SceneOverrides ov = {{"continuum.integrator", o.integrator}, {"continuum.cells", "200"},
+                             {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
+                             {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", "10"}};
         for (auto& kv : ov0) {
             if (kv.first == "__scene") scene = kv.second;
             else ov.push_back(kv);

@@ -15,18 +15,17 @@ namespace granshock::validation {
 
 namespace {
 
-using Overrides = SceneOverrides;
 
 std::string num(double v) { return fmt::format("{}", v); }
 
 struct Case {
     std::string name;
-    Overrides ov;   // on top of the base overrides
+    SceneOverrides ov; // on top of the base overrides
     int grains = 0; // 0: the base N
 };
 
 // Both contact kinds get the same collision parameter, as in the default scenes.
-Overrides both(const std::string& key, double v) {
+SceneOverrides both(const std::string& key, double v) {
     return {{"grain_grain." + key, num(v)}, {"grain_wall." + key, num(v)}};
 }
 
@@ -60,7 +59,7 @@ std::vector<Case> all_cases(bool quick) {
                  concat_overrides(both("e0", 0.3), concat_overrides(both("mu", 1.0), both("beta0", 1.0)))});
     c.push_back({"gamma=8,fstar=0.15,e0=0.3,mu=1,beta0=1",
                  concat_overrides({{"drive.gamma", "8"}, {"drive.fstar", "0.15"}},
-                     concat_overrides(both("e0", 0.3), concat_overrides(both("mu", 1.0), both("beta0", 1.0))))});
+                                  concat_overrides(both("e0", 0.3), concat_overrides(both("mu", 1.0), both("beta0", 1.0))))});
     return c;
 }
 
@@ -83,11 +82,12 @@ MdStressResult run_case(const MdStressOptions& o, const Case& c, double tc) {
     r.tc = tc;
     // A square box that keeps the depth: lx = ly = sqrt(N / H).
     const double side = std::sqrt(r.grains / o.depth);
-    Overrides ov = {{"grains.count", std::to_string(r.grains)}, {"box.lx", num(side)}, {"box.ly", num(side)},
-                    {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
-                    {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)},
-                    {"md.tc", num(tc)}, {"md.max_overlap", num(md_stress_max_overlap)}};
-    ov = concat_overrides(ov, c.ov);
+    const SceneOverrides ov =
+        concat_overrides({{"grains.count", std::to_string(r.grains)}, {"box.lx", num(side)}, {"box.ly", num(side)},
+                          {"sampling.transient_cycles", std::to_string(o.transient_cycles)},
+                          {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)},
+                          {"md.tc", num(tc)}, {"md.max_overlap", num(md_stress_max_overlap)}},
+                         c.ov);
     const RunTimer timer; // CPU time: the runs are single-threaded and the machine is shared
     try {
         const Scene s = load_scene(o.scene, ov);

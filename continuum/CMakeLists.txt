@@ -12,3 +12,8 @@ target_link_libraries(granshock_continuum ${vis} granshock_shock MPI::MPI_CXX Pk
   SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared SUNDIALS::nvecpetsc_shared
   SUNDIALS::sunlinsolband_shared SUNDIALS::sunmatrixband_shared SUNDIALS::sunnonlinsolpetscsnes_shared
   Eigen3::Eigen)
+# The scheme's slope and face loops are written to run in vector registers (fv_scheme.cpp): every case of
+# a selection is computed and one chosen, which the compiler may do only if it need not keep floating-
+# point exception flags exact (nothing here reads them; no result changes). Fused multiply-adds stay off,
+# so that the vector clones compute bit for bit what the scalar code does.
+set_source_files_properties(fv_scheme.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")

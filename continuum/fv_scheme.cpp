@@ -11,19 +11,31 @@ namespace granshock::continuum {
 
 namespace {
 
-// Harmonic mean of two non-negative coefficients: the face value of a diffusion coefficient between
-// cells of very different conductance (dense layer next to the floor) is limited by the smaller one.
-inline double harmonic(double a, double b) {
-    const double s = a + b;
-    return s > 0.0 ? 2.0 * a * b / s : 0.0;
+// std::clamp(v, lo, hi) for lo <= hi, by value (std::clamp's references keep the vectoriser from
+// turning the selection into a blend).
+inline double clamp_value(double v, double lo, double hi) {
+    const double a = v < lo ? lo : v;
+    return hi < a ? hi : a;
 }
 
-// Conserved vector and physical flux of a primitive state.
-inline void conserved(const Primitive& q, int dof, double* U) {
-    U[0] = q.n;
-    U[1] = q.n * q.w;
-    U[2] = q.n * (0.5 * q.w * q.w + 1.5 * q.T);
-    if (dof == 4) U[3] = 1.5 * q.n * q.Theta;
+// One component of the donor-split HLL flux from the left and right states' flux and conserved value:
+// the left part alone if SL >= 0, the right part alone if SR <= 0, else both (see face_fluxes). All
+// three are computed and one selected, so the face loop runs in vector registers.
+struct HllWeights {
+    double phiL, phiR, a, b, SL, SR;
+    double operator()(double FLk, double ULk, double FRk, double URk) const {
+        const double lk = phiL * FLk, rk = phiR * FRk, mid = a * (FLk - SL * ULk) + b * (FRk - SR * URk);
+        return SL >= 0.0 ? lk : (SR <= 0.0 ? rk : mid);
+    }
+};
+
+// Harmonic mean of two non-negative coefficients: the face value of a diffusion coefficient between
+// cells of very different conductance (dense layer next to the floor) is limited by the smaller one.
+// (Written without a branch for the vectorised face loop: 0/0 where both vanish is discarded.)
+inline double harmonic(double a, double b) {
+    const double s = a + b;
+    const double h = 2.0 * a * b / s;
+    return s > 0.0 ? h : 0.0;
 }
 
 } // namespace
@@ -212,37 +224,6 @@ Primitive Semidiscretization::primitive(const double* U, int i) const {
     q.Theta = dof_ == 4 ? accepted_theta(u[3] / (1.5 * ne), q.T) : 0.0;
     return q;
 }
-// HLL flux with Davis-type wave-speed bounds, written as the sum of a part carried by the left cell and
-// a part carried by the right cell, each scaled by its donor's floor factor. For phi = 1 it is the
-// plain HLL flux; each part alone is the flux a positivity-preserving scheme would give the donor.
-// c bounds the sound speed of both face states (see prepare()).
-void Semidiscretization::face_flux(const Primitive& L, const Primitive& R, double pL, double pR, double c,
-                                   double phiL, double phiR, double* F) const {
-    double UL[4], UR[4], FL[4], FR[4];
-    conserved(L, dof_, UL);
-    conserved(R, dof_, UR);
-    FL[0] = UL[1];
-    FL[1] = UL[1] * L.w + pL;
-    FL[2] = (UL[2] + pL) * L.w;
-    FR[0] = UR[1];
-    FR[1] = UR[1] * R.w + pR;
-    FR[2] = (UR[2] + pR) * R.w;
-    if (dof_ == 4) {
-        FL[3] = UL[3] * L.w;
-        FR[3] = UR[3] * R.w;
-    }
-    const double SL = std::min(L.w, R.w) - c, SR = std::max(L.w, R.w) + c;
-    if (SL >= 0.0) {
-        for (int k = 0; k < dof_; ++k) F[k] = phiL * FL[k];
-    } else if (SR <= 0.0) {
-        for (int k = 0; k < dof_; ++k) F[k] = phiR * FR[k];
-    } else {
-        const double inv = 1.0 / (SR - SL);
-        const double a = phiL * SR * inv, b = -phiR * SL * inv;
-        for (int k = 0; k < dof_; ++k) F[k] = a * (FL[k] - SL * UL[k]) + b * (FR[k] - SR * UR[k]);
-    }
-}
-
 bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const {
     if (i1 - i0 < 2 || i0 < 0 || i1 > M_)
         throw std::logic_error(fmt::format("rhs_ghosted: bad cell range [{}, {})", i0, i1));
@@ -261,55 +242,46 @@ bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, doubl
 
 // Limited slopes of slots 1 .. nloc-2 (the wall and lid cells are redone by prepare()); see prepare().
 template <SlopeLimiter L>
-void Semidiscretization::limit_slopes(int i0, int nloc) const {
-    const bool rotation = dof_ == 4; // Theta (primitive 3) is reconstructed only when it exists
+[[gnu::always_inline]] inline void Semidiscretization::limit_slopes(int i0, int nloc) const {
     // The registered limiter, inlined when it is one of the built-in rules (L), else called through
     // its pointer (the calls were 2 % of a frictionless run's instructions).
     auto limiter = [this](double dl, double dr) {
         if constexpr (L != nullptr) return L(dl, dr);
         else return limiter_(dl, dr);
     };
-    for (int j = 1; j < nloc - 1; ++j) {
-        const double* a = &q_[static_cast<std::size_t>(j - 1) * kPrim];
-        const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
-        const double* c = &q_[static_cast<std::size_t>(j + 1) * kPrim];
-        double* s = &slope_[static_cast<std::size_t>(j) * kPrim];
-        // Each primitive written out (n, w, T, [Theta,] p) rather than looped over through an index map:
-        // the loop and its map were a tenth of prepare()'s own instructions.
+    // One primitive at a time over consecutive slots (n, w, T, [Theta,] p; Theta is reconstructed only
+    // when it exists), which the compiler turns into vector code when the limiter is inlined.
+    for (int k = 0; k < kPrim; ++k) {
+        if (k == 3 && dof_ != 4) continue;
+        const double* __restrict q = prim(k);
+        double* __restrict s = slope(k);
         if (uniform_) {
-            auto limited = [&](int k) { s[k] = limiter(b[k] - a[k], c[k] - b[k]); };
-            limited(0);
-            limited(1);
-            limited(2);
-            if (rotation) limited(3);
-            limited(4);
+            for (int j = 1; j < nloc - 1; ++j) s[j] = limiter(q[j] - q[j - 1], q[j + 1] - q[j]);
         } else {
             // Differences scaled to this cell's width, limited, then bounded by twice the smaller raw
-            // difference so that the face values stay between the neighbours (see the header).
-            const int g = i0 - 2 + j;
-            const double wl = sl_[static_cast<std::size_t>(g) + 2], wr = sr_[static_cast<std::size_t>(g) + 2];
-            auto limited = [&](int k) {
-                const double dl = b[k] - a[k], dr = c[k] - b[k];
+            // difference so that the face values stay between the neighbours (see the header). The
+            // width ratios of slot j (cell i0 - 2 + j) are sl_[i0 + j] and sr_[i0 + j].
+            const double* __restrict wl = sl_.data() + i0;
+            const double* __restrict wr = sr_.data() + i0;
+            for (int j = 1; j < nloc - 1; ++j) {
+                const double dl = q[j] - q[j - 1], dr = q[j + 1] - q[j];
                 const double lim = 2.0 * std::min(std::abs(dl), std::abs(dr));
-                s[k] = std::clamp(limiter(wl * dl, wr * dr), -lim, lim);
-            };
-            limited(0);
-            limited(1);
-            limited(2);
-            if (rotation) limited(3);
-            limited(4);
+                s[j] = clamp_value(limiter(wl[j] * dl, wr[j] * dr), -lim, lim);
+            }
         }
-        // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
-        // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
-        // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
-        // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
-        // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
-        // most grids). With the bound, every loss of a cell's thermal energy through its own face states
-        // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
-        // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
-        // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
-        s[1] = std::clamp(s[1], -2.0 * csound_[j], 2.0 * csound_[j]);
     }
+    // Cold, fast gas: bound the velocity slope by the cell's sound speed, |w_face - w| <= c. Outflow
+    // through a face whose velocity differs from the cell mean w by u carries kinetic energy n u^2/2
+    // relative to the mean; in the thermal-energy balance that loss is not proportional to T, so in a
+    // dilute, cold, falling gas a limited (second-order) velocity slope alone drives T through zero
+    // (seen with vanleer at z' ~ 23-31 sigma in the frictional scene: CVODE failed in the first cycle on
+    // most grids). With the bound, every loss of a cell's thermal energy through its own face states
+    // (their thermal energy, their pressure work, this kinetic term) is O(T), so T decays at most
+    // exponentially instead of crossing zero. Where T is not small the bound is inactive (the
+    // frictionless scene's results are unchanged; on the frictional one it acts only in the cold gas).
+    double* __restrict sw = slope(1);
+    const double* __restrict cs = csound_.data();
+    for (int j = 1; j < nloc - 1; ++j) sw[j] = clamp_value(sw[j], -2.0 * cs[j], 2.0 * cs[j]);
 }
 
 // Everything the faces of slots 1 .. nloc-2 need: mirror ghosts, primitives (n, w, T, Theta, p) of all
@@ -332,10 +304,11 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         o[2] = s[2];
         if (d == 4) o[3] = s[3];
     }
+    // Every slot's slopes are written below, except Theta's without rotation and the two outermost
+    // slots, which no face reads (and so are never set).
+    ns_ = nloc;
     q_.resize(static_cast<std::size_t>(nloc) * kPrim);
-    // Every slot's slopes are written below, except Theta's without rotation (kept 0) and the two
-    // outermost slots, which no face reads; zeroing the whole array each call cost ~4 % of a run.
-    if (slope_.size() < static_cast<std::size_t>(nloc) * kPrim) slope_.assign(static_cast<std::size_t>(nloc) * kPrim, 0.0);
+    slope_.resize(static_cast<std::size_t>(nloc) * kPrim);
     etab_.resize(nloc);
     kappa_.resize(nloc);
     phi_.resize(nloc);
@@ -344,35 +317,32 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     Primitive q;
     double dt_lim = std::numeric_limits<double>::infinity();
     // Jacobian support: reuse (mode 2) the per-cell data of the cached state for the cells whose
-    // unknowns are unchanged (mirror ghosts follow their cell); only on the whole serial grid.
+    // unknowns are unchanged (mirror ghosts follow their cell); only on the whole serial grid. The
+    // cached arrays are copied whole and the changed cells then overwritten.
     const bool whole = i0 == 0 && nloc == M_ + 4;
     const int mode = whole ? cache_mode_ : 0;
-    if (mode == 1) {
-        cq_.resize(q_.size());
-        cgamma_.resize(nloc);
-        cetab_.resize(nloc);
-        ckappa_.resize(nloc);
-        cphi_.resize(nloc);
-        ccs_.resize(nloc);
+    if (mode == 2) {
+        std::copy(cq_.begin(), cq_.end(), q_.begin());
+        std::copy(cgamma_.begin(), cgamma_.end(), gamma_.begin());
+        std::copy(cetab_.begin(), cetab_.end(), etab_.begin());
+        std::copy(ckappa_.begin(), ckappa_.end(), kappa_.begin());
+        std::copy(cphi_.begin(), cphi_.end(), phi_.begin());
+        std::copy(ccs_.begin(), ccs_.end(), csound_.begin());
     }
+    double *qn = prim(0), *qw = prim(1), *qT = prim(2), *qTh = prim(3), *qp = prim(4);
     for (int j = 0; j < nloc; ++j) {
         const int g = i0 - 2 + j;
         const int cell = g < 0 ? -1 - g : (g >= M_ ? 2 * M_ - 1 - g : g);
-        if (mode == 2 && !changed_[cell]) {
-            std::copy_n(&cq_[static_cast<std::size_t>(j) * kPrim], kPrim, &q_[static_cast<std::size_t>(j) * kPrim]);
-            gamma_[j] = cgamma_[j];
-            etab_[j] = cetab_[j];
-            kappa_[j] = ckappa_[j];
-            phi_[j] = cphi_[j];
-            csound_[j] = ccs_[j];
-            continue;
-        }
+        if (mode == 2 && !changed_[cell]) continue;
         if (!to_primitive(Ug + static_cast<std::size_t>(j) * d, cell, t, q, iterate)) return false;
         const Coefficients c = closure_.eval(q.n, q.T);
         const double c2 = sound_speed_identity_ ? c.dp_dn + c.dp_dT * 2.0 * c.p / (3.0 * q.n * q.n)
                                                 : closure_.sound_speed2(q.n, q.T);
-        double* qq = &q_[static_cast<std::size_t>(j) * kPrim];
-        qq[0] = q.n; qq[1] = q.w; qq[2] = q.T; qq[3] = q.Theta; qq[4] = c.p;
+        qn[j] = q.n;
+        qw[j] = q.w;
+        qT[j] = q.T;
+        qTh[j] = q.Theta;
+        qp[j] = c.p;
         gamma_[j] = c.gamma;
         etab_[j] = c.eta_b();
         kappa_[j] = c.kappa;
@@ -392,21 +362,18 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
             }
             if (rate > 0.0) dt_lim = std::min(dt_lim, 1.5 * q.n * (q.T + q.Theta) / rate);
         }
-        if (mode == 1) {
-            std::copy_n(qq, kPrim, &cq_[static_cast<std::size_t>(j) * kPrim]);
-            cgamma_[j] = c.gamma;
-            cetab_[j] = etab_[j];
-            ckappa_[j] = kappa_[j];
-            cphi_[j] = phi_[j];
-            ccs_[j] = csound_[j];
-        }
+    }
+    if (mode == 1) {
+        cq_ = q_;
+        cgamma_ = gamma_;
+        cetab_ = etab_;
+        ckappa_ = kappa_;
+        cphi_ = phi_;
+        ccs_ = csound_;
     }
     // (A partial re-evaluation has no complete step limit; it keeps the last one.)
     if (mode != 2 && !iterate) last_dt_limit_ = dt_lim;
-    if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer>(i0, nloc);
-    else if (limiter_ == &limiter_rules::minmod) limit_slopes<&limiter_rules::minmod>(i0, nloc);
-    else if (limiter_ == &limiter_rules::monotonized_central) limit_slopes<&limiter_rules::monotonized_central>(i0, nloc);
-    else limit_slopes<nullptr>(i0, nloc);
+    slopes(i0, nloc);
     // Wall and lid. The mirror ghosts encode the physical conditions of w (odd, w = 0) and of T and
     // Theta (even, adiabatic), but n and p have a real gradient at the wall under gravity (dp/dz = n g):
     // mirrored, the wall cell would look like an extremum, the limiter would flatten it and the scheme
@@ -419,93 +386,164 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
         const int g = i0 - 2 + j;
         if (g != 0 && g != M_ - 1) continue;
         const int jn = g == 0 ? j + 1 : j - 1; // interior neighbour
-        const double* b = &q_[static_cast<std::size_t>(j) * kPrim];
-        const double* c = &q_[static_cast<std::size_t>(jn) * kPrim];
-        double* sl = &slope_[static_cast<std::size_t>(j) * kPrim];
         const double dir = g == 0 ? 1.0 : -1.0; // slope = (neighbour - cell) / (neighbour offset)
         // The difference to the interior neighbour, scaled to this cell's width.
         const double wn = g == 0 ? sr_[2] : sl_[static_cast<std::size_t>(M_) + 1];
         for (int k : {0, 4}) {
-            double sk = dir * (c[k] - b[k]);
+            const double b = prim(k)[j];
+            double sk = dir * (prim(k)[jn] - b);
             if (!uniform_) sk *= wn;
-            double cap = b[k];
-            if (k == 0) cap = std::min(cap, n_max - b[0]);
+            double cap = b;
+            if (k == 0) cap = std::min(cap, n_max - b);
             sk = std::clamp(sk, -cap, cap);
-            sl[k] = sk;
+            slope(k)[j] = sk;
         }
     }
     for (int j = 1; j < nloc - 1; ++j) {
         const int g = i0 - 2 + j;
         if (g != -1 && g != M_) continue;
         const int jc = g == -1 ? j + 1 : j - 1; // the mirrored real cell
-        const double* sc = &slope_[static_cast<std::size_t>(jc) * kPrim];
-        double* sg = &slope_[static_cast<std::size_t>(j) * kPrim];
-        sg[0] = -sc[0];
-        sg[1] = sc[1];
-        sg[2] = -sc[2];
-        sg[3] = -sc[3];
-        sg[4] = -sc[4];
+        slope(0)[j] = -slope(0)[jc];
+        slope(1)[j] = slope(1)[jc];
+        slope(2)[j] = -slope(2)[jc];
+        if (d == 4) slope(3)[j] = -slope(3)[jc];
+        slope(4)[j] = -slope(4)[jc];
     }
     return true;
 }
 
-// Total flux (HLL + viscous + heat) through face f, between slots jl = f - i0 + 1 and jl + 1.
-void Semidiscretization::face_total(int f, int i0, double* F) const {
-    const int d = dof_;
-    const int jl = f - i0 + 1, jr = jl + 1;
-    const double* a = &q_[static_cast<std::size_t>(jl) * kPrim];
-    const double* b = &q_[static_cast<std::size_t>(jr) * kPrim];
-    const double* sa = &slope_[static_cast<std::size_t>(jl) * kPrim];
-    const double* sb = &slope_[static_cast<std::size_t>(jr) * kPrim];
-    const Primitive L{a[0] + 0.5 * sa[0], a[1] + 0.5 * sa[1], a[2] + 0.5 * sa[2], a[3] + 0.5 * sa[3]};
-    const Primitive R{b[0] - 0.5 * sb[0], b[1] - 0.5 * sb[1], b[2] - 0.5 * sb[2], b[3] - 0.5 * sb[3]};
-    const double pL = a[4] + 0.5 * sa[4], pR = b[4] - 0.5 * sb[4];
-    const double c = std::max({csound_[jl - 1], csound_[jl], csound_[jr], csound_[jr + 1]});
-    face_flux(L, R, pL, pR, c, phi_[jl], phi_[jr], F);
-    const double inv_dz = inv_dc_[static_cast<std::size_t>(f)];
-    const double eb = harmonic(etab_[jl], etab_[jr]), kf = harmonic(kappa_[jl], kappa_[jr]);
-    const double dw = (b[1] - a[1]) * inv_dz;
-    F[1] -= eb * dw;
-    F[2] -= eb * 0.5 * (a[1] + b[1]) * dw + kf * (b[2] - a[2]) * inv_dz;
-    // Rotational heat flux: the closure offers no rotational conductivity, so kappa stands in for it.
-    if (d == 4) F[3] -= kf * (b[3] - a[3]) * inv_dz;
-    if (f == 0 || f == M_) {
-        F[0] = 0.0;
-        F[2] = (f == 0 && inelastic_) ? -closure_.wall_absorption(b[0], b[2]) : 0.0;
-        if (d == 4) F[3] = 0.0;
+// Total fluxes (HLL + viscous + heat) through faces f0 .. f1; face f lies between slots l = f - i0 + 1 and
+// l + 1. The inviscid part is the HLL flux with Davis-type wave-speed bounds, written as the sum of a part
+// carried by the left cell and a part carried by the right cell, each scaled by its donor's floor factor.
+// For phi = 1 it is the plain HLL flux; each part alone is the flux a positivity-preserving scheme would
+// give the donor. c bounds the sound speed of both face states (see prepare()).
+template <bool Rotation>
+[[gnu::always_inline]] inline void Semidiscretization::face_fluxes(int f0, int f1, int i0) const {
+    const int nf = f1 - f0 + 1;
+    nf_ = nf;
+    flux_.resize(static_cast<std::size_t>(nf) * 4);
+    const double *__restrict n = prim(0), *__restrict w = prim(1), *__restrict T = prim(2), *__restrict Th = prim(3),
+                             *__restrict p = prim(4);
+    const double *__restrict sn = slope(0), *__restrict sw = slope(1), *__restrict sT = slope(2),
+                             *__restrict sTh = slope(3), *__restrict sp = slope(4);
+    const double *__restrict cs = csound_.data(), *__restrict ph = phi_.data(), *__restrict eb = etab_.data(),
+                             *__restrict ka = kappa_.data(), *__restrict idc = inv_dc_.data();
+    double *__restrict F0 = flux_.data(), *__restrict F1 = F0 + nf, *__restrict F2 = F1 + nf, *__restrict F3 = F2 + nf;
+    // (The arrays are distinct; ivdep spares the vectoriser its run-time overlap checks, too many for it.)
+#pragma GCC ivdep
+    for (int f = f0; f <= f1; ++f) {
+        const int l = f - i0 + 1, r = l + 1, o = f - f0;
+        // Face states: the left cell's upper value and the right cell's lower one, and their conserved
+        // vectors and physical fluxes.
+        const double Ln = n[l] + 0.5 * sn[l], Lw = w[l] + 0.5 * sw[l], LT = T[l] + 0.5 * sT[l];
+        const double Rn = n[r] - 0.5 * sn[r], Rw = w[r] - 0.5 * sw[r], RT = T[r] - 0.5 * sT[r];
+        const double pL = p[l] + 0.5 * sp[l], pR = p[r] - 0.5 * sp[r];
+        const double c = std::max(std::max(std::max(cs[l - 1], cs[l]), cs[r]), cs[r + 1]);
+        const double UL1 = Ln * Lw, UL2 = Ln * (0.5 * Lw * Lw + 1.5 * LT);
+        const double UR1 = Rn * Rw, UR2 = Rn * (0.5 * Rw * Rw + 1.5 * RT);
+        const double FL0 = UL1, FL1 = UL1 * Lw + pL, FL2 = (UL2 + pL) * Lw;
+        const double FR0 = UR1, FR1 = UR1 * Rw + pR, FR2 = (UR2 + pR) * Rw;
+        const double phiL = ph[l], phiR = ph[r];
+        const double SL = std::min(Lw, Rw) - c, SR = std::max(Lw, Rw) + c;
+        const double inv = 1.0 / (SR - SL); // SR - SL >= 2 c > 0
+        const double a = phiL * SR * inv, b = -phiR * SL * inv;
+        const HllWeights hw{phiL, phiR, a, b, SL, SR};
+        double G0 = hw(FL0, Ln, FR0, Rn), G1 = hw(FL1, UL1, FR1, UR1), G2 = hw(FL2, UL2, FR2, UR2);
+        // Viscous and heat fluxes: centred differences with harmonic means of the cell coefficients.
+        const double inv_dz = idc[f];
+        const double ebf = harmonic(eb[l], eb[r]), kf = harmonic(ka[l], ka[r]);
+        const double dw = (w[r] - w[l]) * inv_dz;
+        G1 -= ebf * dw;
+        G2 -= ebf * 0.5 * (w[l] + w[r]) * dw + kf * (T[r] - T[l]) * inv_dz;
+        F0[o] = G0;
+        F1[o] = G1;
+        F2[o] = G2;
+        if constexpr (Rotation) {
+            const double LTh = Th[l] + 0.5 * sTh[l], RTh = Th[r] - 0.5 * sTh[r];
+            const double UL3 = 1.5 * Ln * LTh, UR3 = 1.5 * Rn * RTh;
+            double G3 = hw(UL3 * Lw, UL3, UR3 * Rw, UR3);
+            // Rotational heat flux: the closure offers no rotational conductivity, so kappa stands in for it.
+            G3 -= kf * (Th[r] - Th[l]) * inv_dz;
+            F3[o] = G3;
+        }
     }
+    // Wall and lid: impermeable and adiabatic, or the inelastic plate's absorbed energy.
+    for (int f : {0, M_}) {
+        if (f < f0 || f > f1) continue;
+        const int o = f - f0, r = f - i0 + 2;
+        F0[o] = 0.0;
+        F2[o] = (f == 0 && inelastic_) ? -closure_.wall_absorption(n[r], T[r]) : 0.0;
+        if constexpr (Rotation) F3[o] = 0.0;
+    }
+}
+
+// The slope and face loops compiled for AVX-512 and AVX2 as well, chosen at run time by the processor
+// (GCC's function multi-versioning). The templates are inlined into each version. Without fused
+// multiply-adds (CMakeLists.txt) every version computes the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define GRANSHOCK_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GRANSHOCK_VECTOR_CLONES
+#endif
+
+GRANSHOCK_VECTOR_CLONES void Semidiscretization::slopes(int i0, int nloc) const {
+    if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer>(i0, nloc);
+    else if (limiter_ == &limiter_rules::minmod) limit_slopes<&limiter_rules::minmod>(i0, nloc);
+    else if (limiter_ == &limiter_rules::monotonized_central) limit_slopes<&limiter_rules::monotonized_central>(i0, nloc);
+    else limit_slopes<nullptr>(i0, nloc);
+}
+
+GRANSHOCK_VECTOR_CLONES void Semidiscretization::fluxes(int f0, int f1, int i0) const {
+    if (dof_ == 4) face_fluxes<true>(f0, f1, i0);
+    else face_fluxes<false>(f0, f1, i0);
 }
 
 bool Semidiscretization::rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const {
     const int d = dof_;
     const int nloc = i1 - i0 + 4; // slots, slot j <-> cell i0 - 2 + j
     if (!prepare(t, Ug, i0, nloc, iterate)) return false;
-    flux_.resize(static_cast<std::size_t>(nloc) * 4);
-    for (int f = i0; f <= i1; ++f) face_total(f, i0, &flux_[static_cast<std::size_t>(f - i0) * 4]);
-    // Divergence and sources.
+    fluxes(i0, i1, i0);
+    // Divergence and sources. Cell i lies between faces i - i0 and i - i0 + 1 of flux_.
+    // Gravity acts on the excess over the floor only, and its work goes into the cell's own momentum:
+    // gravity changes only kinetic energy, never T, which keeps T > 0 where little mass passes through
+    // near-vacuum cells. (The face-flux form g (F_{i-1/2} + F_{i+1/2})/2 would conserve total energy
+    // exactly but drives the thermal energy of such cells negative; tried and rejected. Cost: an O(dz)
+    // energy error where numerical diffusion moves mass, measured in continuum_solver_static_test.)
     const double g = gravity_(t);
+    const int nf = nf_;
+    const double *__restrict F0 = flux_.data(), *__restrict F1 = F0 + nf, *__restrict F2 = F1 + nf,
+                             *__restrict F3 = F2 + nf;
+    const double *__restrict qn = prim(0), *__restrict qw = prim(1), *__restrict qT = prim(2), *__restrict qTh = prim(3);
+    const double *__restrict ga = gamma_.data(), *__restrict ih = inv_h_.data();
+    if (d == 3 && !extra_) { // the common case, in one loop the compiler vectorises
+        double* __restrict out = dUdt;
+        for (int i = i0; i < i1; ++i) {
+            const int j = i - i0 + 2, fl = i - i0;
+            const double inv_dz = ih[i];
+            const double moving = std::max(qn[j] - n_floor_, 0.0);
+            out[3 * fl + 0] = (F0[fl] - F0[fl + 1]) * inv_dz;
+            out[3 * fl + 1] = (F1[fl] - F1[fl + 1]) * inv_dz + moving * g;
+            out[3 * fl + 2] = (F2[fl] - F2[fl + 1]) * inv_dz + moving * qw[j] * g - ga[j];
+        }
+        return true;
+    }
     for (int i = i0; i < i1; ++i) {
-        const int j = i - i0 + 2;
-        const double* Fl = &flux_[static_cast<std::size_t>(i - i0) * 4];
-        const double* Fr = Fl + 4;
-        double* o = dUdt + static_cast<std::size_t>(i - i0) * d;
-        const double inv_dz = inv_h_[static_cast<std::size_t>(i)];
-        for (int c = 0; c < d; ++c) o[c] = (Fl[c] - Fr[c]) * inv_dz;
-        const double* q = &q_[static_cast<std::size_t>(j) * kPrim];
-        const double moving = std::max(q[0] - n_floor_, 0.0); // only the excess over the floor feels gravity
+        const int j = i - i0 + 2, fl = i - i0;
+        double* o = dUdt + static_cast<std::size_t>(fl) * d;
+        const double inv_dz = ih[i];
+        o[0] = (F0[fl] - F0[fl + 1]) * inv_dz;
+        o[1] = (F1[fl] - F1[fl + 1]) * inv_dz;
+        o[2] = (F2[fl] - F2[fl + 1]) * inv_dz;
+        if (d == 4) o[3] = (F3[fl] - F3[fl + 1]) * inv_dz;
+        const double moving = std::max(qn[j] - n_floor_, 0.0);
         o[1] += moving * g;
-        // Work of gravity on the cell's own momentum: gravity changes only kinetic energy, never T, which
-        // keeps T > 0 where little mass passes through near-vacuum cells. (The face-flux form
-        // g (F_{i-1/2} + F_{i+1/2})/2 would conserve total energy exactly but drives the thermal energy
-        // of such cells negative; tried and rejected. Cost: an O(dz) energy error where numerical
-        // diffusion moves mass, measured in continuum_solver_static_test.)
-        o[2] += moving * q[1] * g;
+        o[2] += moving * qw[j] * g;
         if (d == 4) {
-            const Exchange ex = closure_.exchange(q[0], q[2], q[3]);
+            const Exchange ex = closure_.exchange(qn[j], qT[j], qTh[j]);
             o[2] += ex.dET;
             o[3] += ex.dETheta;
         } else {
-            o[2] -= gamma_[j];
+            o[2] -= ga[j];
         }
         if (extra_) extra_(t, i, o);
     }
@@ -543,9 +581,8 @@ double Semidiscretization::wall_stress(const double* U) const {
     std::copy(U, U + 3 * dof_, buf + 2 * dof_);
     try {
         if (!prepare(0.0, buf, 0, 5)) return std::numeric_limits<double>::quiet_NaN();
-        double F[4];
-        face_total(0, 0, F);
-        return F[1];
+        fluxes(0, 0, 0);
+        return flux_[static_cast<std::size_t>(nf_)];
     } catch (const std::domain_error&) {
         return std::numeric_limits<double>::quiet_NaN();
     }

@@ -181,13 +181,22 @@ private:
     bool prepare(double t, double* Ug, int i0, int nloc, bool iterate = false) const;
     template <SlopeLimiter L>
     void limit_slopes(int i0, int nloc) const;
-    void face_total(int f, int i0, double* F) const;
+    // Total fluxes (HLL + viscous + heat) through faces [f0, f1] into flux_ (primitive-major, face f at
+    // f - f0); the slot arrays are those prepare() filled for slots starting at cell i0 - 2.
+    template <bool Rotation>
+    void face_fluxes(int f0, int f1, int i0) const;
+    // limit_slopes with the scheme's limiter, and face_fluxes for its dof (compiled for several
+    // instruction sets; fv_scheme.cpp).
+    void slopes(int i0, int nloc) const;
+    void fluxes(int f0, int f1, int i0) const;
     bool to_primitive(const double* u, int cell, double t, Primitive& q, bool iterate) const;
     // The density that a cell's velocity, temperature and closures see (see "Below the floor").
     double state_density(double n) const { return std::max(n, n_floor_); }
-    void face_flux(const Primitive& L, const Primitive& R, double pL, double pR, double c, double phiL, double phiR,
-                   double* F) const;
     double phi(double n) const { return n > n_floor_ ? 1.0 - n_floor_ / n : 0.0; }
+    // Slot arrays are primitive-major ("structure of arrays": primitive k of slot j at k * ns_ + j), so
+    // that the slope and face loops run over consecutive slots in vector registers.
+    double* prim(int k) const { return q_.data() + static_cast<std::size_t>(k) * ns_; }
+    double* slope(int k) const { return slope_.data() + static_cast<std::size_t>(k) * ns_; }
 
     const Closure& closure_;
     int M_, dof_;
@@ -208,6 +217,7 @@ private:
     // Scratch, sized for the largest range seen (rhs is not re-entrant).
     bool sound_speed_identity_ = false; // closure's c^2 equals (dp/dn)_T + (dp/dT)_n 2p/(3n^2)
     mutable std::vector<double> ug_, pad_, q_, slope_, flux_, etab_, kappa_, phi_, csound_;
+    mutable int ns_ = 0, nf_ = 0; // slots of the slot arrays, faces of flux_ (its stride)
     mutable double last_dt_limit_ = 0;
     // Jacobian cache (rhs_internal_cache / _reuse): mode 0 off, 1 fill, 2 reuse unchanged cells.
     mutable int cache_mode_ = 0;

@@ -18,23 +18,26 @@ using SlopeLimiter = double (*)(double dl, double dr);
 // (fv_scheme.cpp); the registry holds these same functions.
 namespace limiter_rules {
 
+// Each rule is written without branches (every value computed, one selected), so that the scheme's slope
+// loop, which runs over many cells at once, compiles to vector code; the selected value is the same.
 inline double minmod(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
-    return dl > 0.0 ? std::min(dl, dr) : std::max(dl, dr);
+    const double s = dl > 0.0 ? std::min(dl, dr) : std::max(dl, dr);
+    return dl * dr <= 0.0 ? 0.0 : s;
 }
 
 // Monotonised central (van Leer 1977): the central slope, limited by twice either one-sided slope.
 inline double monotonized_central(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
     const double c = 0.5 * (dl + dr);
     const double s = dl > 0.0 ? 1.0 : -1.0;
-    return s * std::min({std::abs(c), 2.0 * std::abs(dl), 2.0 * std::abs(dr)});
+    const double m = s * std::min(std::min(std::abs(c), 2.0 * std::abs(dl)), 2.0 * std::abs(dr));
+    return dl * dr <= 0.0 ? 0.0 : m;
 }
 
 // Van Leer's harmonic limiter: smooth away from extrema, which the Newton solvers appreciate.
+// (Where dl dr <= 0 the quotient may be 0/0; it is computed and discarded.)
 inline double van_leer(double dl, double dr) {
-    if (dl * dr <= 0.0) return 0.0;
-    return 2.0 * dl * dr / (dl + dr);
+    const double h = 2.0 * dl * dr / (dl + dr);
+    return dl * dr <= 0.0 ? 0.0 : h;
 }
 
 } // namespace limiter_rules

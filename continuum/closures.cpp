@@ -49,7 +49,7 @@ double nu_dg0_dnu_of_q(double q) {
     return g0_exponent * g * g * q;
 }
 
-[[noreturn]] void throw_jammed(double n, const char* who) {
+[[noreturn, gnu::noinline, gnu::cold]] void throw_jammed(double n, const char* who) {
     std::ostringstream os;
     os.precision(17);
     os << who << ": number density n = " << n << " gives volume fraction nu = " << volume_fraction(n)
@@ -57,13 +57,16 @@ double nu_dg0_dnu_of_q(double q) {
     throw std::domain_error(os.str());
 }
 
-void check_state(double n, double T, const char* who) {
-    if (!(n > 0.0) || !std::isfinite(n) || !(T > 0.0) || !std::isfinite(T)) {
-        std::ostringstream os;
-        os.precision(17);
-        os << who << ": needs finite n > 0 and T > 0, got n = " << n << ", T = " << T;
-        throw std::domain_error(os.str());
-    }
+[[noreturn, gnu::noinline, gnu::cold]] void throw_bad_state(double n, double T, const char* who) {
+    std::ostringstream os;
+    os.precision(17);
+    os << who << ": needs finite n > 0 and T > 0, got n = " << n << ", T = " << T;
+    throw std::domain_error(os.str());
+}
+
+// Called once per cell and right-hand side: the test is inlined, the messages are built out of line.
+inline void check_state(double n, double T, const char* who) {
+    if (!(n > 0.0) || !std::isfinite(n) || !(T > 0.0) || !std::isfinite(T)) throw_bad_state(n, T, who);
     if (volume_fraction(n) >= nu_max) throw_jammed(n, who);
 }
 

@@ -11,6 +11,15 @@ namespace granshock::continuum {
 
 namespace {
 
+// The loops over cells and slots (conversions, slopes, faces) compiled for AVX-512 and AVX2 as well,
+// chosen at run time by the processor (GCC's function multi-versioning). The templates are inlined into
+// each version. Without fused multiply-adds (CMakeLists.txt) every version computes the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define GRANSHOCK_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define GRANSHOCK_VECTOR_CLONES
+#endif
+
 // std::clamp(v, lo, hi) for lo <= hi, by value (std::clamp's references keep the vectoriser from
 // turning the selection into a blend).
 inline double clamp_value(double v, double lo, double hi) {
@@ -119,7 +128,19 @@ void Semidiscretization::to_internal(const double* U, double* V, int ncells) con
     }
 }
 
-void Semidiscretization::to_conserved(const double* V, double* U, int ncells) const {
+GRANSHOCK_VECTOR_CLONES void Semidiscretization::to_conserved(const double* V, double* U, int ncells) const {
+    if (dof_ == 3) { // the same operations, in a loop over (n, m, E) triples that vectorises
+        const double* __restrict v = V;
+        double* __restrict u = U;
+        const double floor = n_floor_;
+#pragma GCC ivdep
+        for (int i = 0; i < ncells; ++i) {
+            u[3 * i] = v[3 * i];
+            u[3 * i + 1] = v[3 * i + 1];
+            u[3 * i + 2] = v[3 * i + 2] + 0.5 * v[3 * i + 1] * v[3 * i + 1] / std::max(v[3 * i], floor);
+        }
+        return;
+    }
     for (int i = 0; i < ncells; ++i) {
         const double* v = V + static_cast<std::size_t>(i) * dof_;
         double* u = U + static_cast<std::size_t>(i) * dof_;
@@ -141,13 +162,21 @@ bool Semidiscretization::rhs_internal_ghosted(double t, const double* Vg, int i0
         for (int c = 0; c < dof_; ++c) ug_[static_cast<std::size_t>(j) * dof_ + c] = 1.0; // placeholder, mirrored below
     }
     if (!rhs_ghosted(t, ug_.data(), i0, i1, dVdt, true)) return false;
-    for (int i = i0; i < i1; ++i) {
-        const double* v = Vg + static_cast<std::size_t>(i - i0 + 2) * dof_;
-        double* o = dVdt + static_cast<std::size_t>(i - i0) * dof_;
-        const double w = v[1] / state_density(v[0]);
-        o[2] += -w * o[1] + 0.5 * w * w * o[0];
-    }
+    internal_rates(Vg + 2 * static_cast<std::size_t>(dof_), dVdt, i1 - i0);
     return true;
+}
+
+// dE/dt - w dm/dt + w^2/2 dn/dt, the rate of the thermal energy, from the conserved rates in place.
+GRANSHOCK_VECTOR_CLONES void Semidiscretization::internal_rates(const double* V, double* dVdt, int ncells) const {
+    const int d = dof_;
+    const double* __restrict v = V;
+    double* __restrict o = dVdt;
+    const double floor = n_floor_;
+#pragma GCC ivdep
+    for (int i = 0; i < ncells; ++i) {
+        const double w = v[d * i + 1] / std::max(v[d * i], floor);
+        o[d * i + 2] += -w * o[d * i + 1] + 0.5 * w * w * o[d * i];
+    }
 }
 
 bool Semidiscretization::rhs_internal_cache(double t, const double* V, double* dVdt) const {
@@ -476,15 +505,6 @@ template <bool Rotation>
         if constexpr (Rotation) F3[o] = 0.0;
     }
 }
-
-// The slope and face loops compiled for AVX-512 and AVX2 as well, chosen at run time by the processor
-// (GCC's function multi-versioning). The templates are inlined into each version. Without fused
-// multiply-adds (CMakeLists.txt) every version computes the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define GRANSHOCK_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define GRANSHOCK_VECTOR_CLONES
-#endif
 
 GRANSHOCK_VECTOR_CLONES void Semidiscretization::slopes(int i0, int nloc) const {
     if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer>(i0, nloc);

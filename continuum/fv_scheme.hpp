@@ -189,6 +189,7 @@ private:
     // instruction sets; fv_scheme.cpp).
     void slopes(int i0, int nloc) const;
     void fluxes(int f0, int f1, int i0) const;
+    void internal_rates(const double* V, double* dVdt, int ncells) const;
     bool to_primitive(const double* u, int cell, double t, Primitive& q, bool iterate) const;
     // The density that a cell's velocity, temperature and closures see (see "Below the floor").
     double state_density(double n) const { return std::max(n, n_floor_); }

@@ -175,6 +175,14 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
     const __m512d slack = _mm512_set1_pd(1.0 + 1e-10), m2 = _mm512_set1_pd(-2.0), vb0 = _mm512_set1_pd(in.best0);
     const __m512d r1x = _mm512_set1_pd(R[0]), r1y = _mm512_set1_pd(R[1]), r1z = _mm512_set1_pd(R[2]);
     const __m512i self = _mm512_set1_epi32(in.self);
+    // With periodic images, the eight reference points (one per image) as one register per axis: a
+    // candidate's image then picks its own by a permute instead of a gather from memory.
+    __m512d tabx = r1x, taby = r1y, tabz = r1z;
+    if (!in.one_image) {
+        tabx = _mm512_set_pd(R[21], R[18], R[15], R[12], R[9], R[6], R[3], R[0]);
+        taby = _mm512_set_pd(R[22], R[19], R[16], R[13], R[10], R[7], R[4], R[1]);
+        tabz = _mm512_set_pd(R[23], R[20], R[17], R[14], R[11], R[8], R[5], R[2]);
+    }
     for (std::size_t k = 0; k < in.n; k += 8) { // padded with i past n, never kept
         const int* c = cj + k;
         const __m512d q0 = _mm512_loadu_pd(P + static_cast<std::size_t>(c[0]) * 8);
@@ -202,12 +210,11 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
         const __m512d qt = _mm512_shuffle_f64x2(u3, u7, 0x88);
         const __m512i s = _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(cs + k)));
         __m512d ix = r1x, iy = r1y, iz = r1z;
-        if (!in.one_image) {
-            const __m256i s256 = _mm512_castsi512_si256(s);
-            const __m256i s3 = _mm256_add_epi32(s256, _mm256_slli_epi32(s256, 1));
-            ix = _mm512_i32gather_pd(s3, R + 0, 8);
-            iy = _mm512_i32gather_pd(s3, R + 1, 8);
-            iz = _mm512_i32gather_pd(s3, R + 2, 8);
+        if (!in.one_image) { // the candidates' images select their reference points from the registers
+            const __m512i s64 = _mm512_cvtepi32_epi64(_mm512_castsi512_si256(s));
+            ix = _mm512_permutexvar_pd(s64, tabx);
+            iy = _mm512_permutexvar_pd(s64, taby);
+            iz = _mm512_permutexvar_pd(s64, tabz);
         }
         GRANSHOCK_SCREEN_BODY(_mm512, rx, ry, rz, qt, vx, vy, vz, ix, iy, iz, ;)
         __mmask8 keep = _mm512_cmp_pd_mask(b, zero, _CMP_LT_OQ);

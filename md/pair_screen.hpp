@@ -19,6 +19,10 @@
 
 namespace granshock::md {
 
+// A cell's 27 neighbours wrap at most one way per axis (a periodic side has at least 3 cells), so a
+// prediction has at most 8 periodic images (the engine numbers them bx + 2 by + 4 bz).
+constexpr int max_images = 8;
+
 // What the screen reads. Particle records are `stride` doubles apart and hold, from `rec`:
 // r.x, r.y, r.z, t, v.x, v.y, v.z (the engine's 64-byte Particle, stride 8).
 struct ScreenInput {
@@ -26,7 +30,8 @@ struct ScreenInput {
     const int* cand = nullptr;       // candidate indices; the arrays must have 16 readable entries
     const int* image = nullptr;      //   past n (the engine pads them with i, which is never kept)
     std::size_t n = 0;
-    const double* ref = nullptr;     // ref[3 s + 0..2]: r_i minus the periodic shift of image s
+    const double* ref = nullptr;     // ref[3 s + 0..2]: r_i minus the periodic shift of image s, for
+                                     //   s < max_images (all of them unless one_image)
     bool one_image = false;          // every image is 0 (an interior cell): ref[0..2] for all, and
                                      //   `image` is not read (its entries are copied to out_s, unused)
     double vx = 0, vy = 0, vz = 0;   // v_i at now

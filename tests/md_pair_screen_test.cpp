@@ -76,13 +76,13 @@ TEST(MdPairScreen, EveryIsaKeepsExactlyTheReferenceSetInOrder) {
         in.rec = rec.data();
         const int n = 1 + static_cast<int>(rng.uniform() * 60);
         std::vector<int> cand(static_cast<std::size_t>(n) + 16), image(static_cast<std::size_t>(n) + 16, 0);
-        double ref[3 * 27];
+        double ref[3 * max_images];
         for (double& r : ref) r = uniform(rng, -0.3, 0.3);
         in.one_image = trial % 3 == 0;
         in.self = static_cast<int>(rng.uniform() * np);
         for (int k = 0; k < n; ++k) {
             cand[static_cast<std::size_t>(k)] = k % 11 == 3 ? in.self : static_cast<int>(rng.uniform() * np);
-            image[static_cast<std::size_t>(k)] = in.one_image ? 0 : static_cast<int>(rng.uniform() * 27);
+            image[static_cast<std::size_t>(k)] = in.one_image ? 0 : static_cast<int>(rng.uniform() * max_images);
         }
         for (int k = n; k < n + 16; ++k) cand[static_cast<std::size_t>(k)] = in.self;
         in.cand = cand.data();

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -30,6 +31,15 @@
 namespace granshock::continuum {
 
 namespace {
+
+// CVODE's name of a return flag. CVodeGetReturnFlagName returns a string it allocated with malloc, which
+// the caller frees (the sanitizer build found the failure messages leaking it).
+std::string flag_name(int flag) {
+    char* s = CVodeGetReturnFlagName(flag);
+    std::string name = s ? s : "unknown flag";
+    std::free(s);
+    return name;
+}
 
 class CvodeBdf final : public TimeIntegrator {
 public:
@@ -131,7 +141,7 @@ public:
         last_error_.clear();
         const int flag = CVode(mem_, t_final_hint_, y_, &tret, CV_ONE_STEP);
         if (flag < 0)
-            throw std::runtime_error(fmt::format("CVODE failed ({}): {}", CVodeGetReturnFlagName(flag),
+            throw std::runtime_error(fmt::format("CVODE failed ({}): {}", flag_name(flag),
                                                  last_error_.empty() ? "no message" : last_error_));
         t_prev_ = t_;
         t_ = tret;
@@ -149,7 +159,7 @@ public:
         }
         const double tt = std::clamp(t, t_prev_, t_);
         const int flag = CVodeGetDky(mem_, tt, 0, out_);
-        if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky failed ({})", CVodeGetReturnFlagName(flag)));
+        if (flag < 0) throw std::runtime_error(fmt::format("CVodeGetDky failed ({})", flag_name(flag)));
         sd_.to_conserved(N_VGetArrayPointer(out_), U.data(), sd_.cells());
     }
 

@@ -132,12 +132,11 @@ GRANSHOCK_VECTOR_CLONES void Semidiscretization::to_conserved(const double* V, d
     if (dof_ == 3) { // the same operations, in a loop over (n, m, E) triples that vectorises
         const double* __restrict v = V;
         double* __restrict u = U;
-        const double floor = n_floor_;
 #pragma GCC ivdep
         for (int i = 0; i < ncells; ++i) {
             u[3 * i] = v[3 * i];
             u[3 * i + 1] = v[3 * i + 1];
-            u[3 * i + 2] = v[3 * i + 2] + 0.5 * v[3 * i + 1] * v[3 * i + 1] / std::max(v[3 * i], floor);
+            u[3 * i + 2] = v[3 * i + 2] + 0.5 * v[3 * i + 1] * v[3 * i + 1] / state_density(v[3 * i]);
         }
         return;
     }
@@ -171,10 +170,9 @@ GRANSHOCK_VECTOR_CLONES void Semidiscretization::internal_rates(const double* V,
     const int d = dof_;
     const double* __restrict v = V;
     double* __restrict o = dVdt;
-    const double floor = n_floor_;
 #pragma GCC ivdep
     for (int i = 0; i < ncells; ++i) {
-        const double w = v[d * i + 1] / std::max(v[d * i], floor);
+        const double w = v[d * i + 1] / state_density(v[d * i]);
         o[d * i + 2] += -w * o[d * i + 1] + 0.5 * w * w * o[d * i];
     }
 }
@@ -270,12 +268,13 @@ bool Semidiscretization::rhs_ghosted(double t, double* Ug, int i0, int i1, doubl
 }
 
 // Limited slopes of slots 1 .. nloc-2 (the wall and lid cells are redone by prepare()); see prepare().
-template <SlopeLimiter L>
+template <SlopeLimiter L, bool Inlined>
 [[gnu::always_inline]] inline void Semidiscretization::limit_slopes(int i0, int nloc) const {
     // The registered limiter, inlined when it is one of the built-in rules (L), else called through
-    // its pointer (the calls were 2 % of a frictionless run's instructions).
+    // its pointer (the calls were 2 % of a frictionless run's instructions). (A separate flag rather than
+    // L != nullptr: with -fsanitize=undefined GCC does not take that comparison as a constant.)
     auto limiter = [this](double dl, double dr) {
-        if constexpr (L != nullptr) return L(dl, dr);
+        if constexpr (Inlined) return L(dl, dr);
         else return limiter_(dl, dr);
     };
     // One primitive at a time over consecutive slots (n, w, T, [Theta,] p; Theta is reconstructed only
@@ -507,10 +506,10 @@ template <bool Rotation>
 }
 
 GRANSHOCK_VECTOR_CLONES void Semidiscretization::slopes(int i0, int nloc) const {
-    if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer>(i0, nloc);
-    else if (limiter_ == &limiter_rules::minmod) limit_slopes<&limiter_rules::minmod>(i0, nloc);
-    else if (limiter_ == &limiter_rules::monotonized_central) limit_slopes<&limiter_rules::monotonized_central>(i0, nloc);
-    else limit_slopes<nullptr>(i0, nloc);
+    if (limiter_ == &limiter_rules::van_leer) limit_slopes<&limiter_rules::van_leer, true>(i0, nloc);
+    else if (limiter_ == &limiter_rules::minmod) limit_slopes<&limiter_rules::minmod, true>(i0, nloc);
+    else if (limiter_ == &limiter_rules::monotonized_central) limit_slopes<&limiter_rules::monotonized_central, true>(i0, nloc);
+    else limit_slopes<nullptr, false>(i0, nloc);
 }
 
 GRANSHOCK_VECTOR_CLONES void Semidiscretization::fluxes(int f0, int f1, int i0) const {

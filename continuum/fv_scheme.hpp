@@ -179,10 +179,11 @@ private:
     static constexpr int kPrim = 5; // reconstructed primitives per cell: n, w, T, Theta, p
     bool rhs_core(double t, double* Ug, int i0, int i1, double* dUdt, bool iterate) const;
     bool prepare(double t, double* Ug, int i0, int nloc, bool iterate = false) const;
-    template <SlopeLimiter L>
+    template <SlopeLimiter L, bool Inlined>
     void limit_slopes(int i0, int nloc) const;
-    // Total fluxes (HLL + viscous + heat) through faces [f0, f1] into flux_ (primitive-major, face f at
-    // f - f0); the slot arrays are those prepare() filled for slots starting at cell i0 - 2.
+    // Total fluxes (HLL + viscous + heat) through faces [f0, f1] into flux_ (one array of nf_ faces per
+    // conserved component, face f at f - f0); the slot arrays are those prepare() filled for slots
+    // starting at cell i0 - 2.
     template <bool Rotation>
     void face_fluxes(int f0, int f1, int i0) const;
     // limit_slopes with the scheme's limiter, and face_fluxes for its dof (compiled for several

@@ -410,9 +410,10 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
     // [q/2, 3q/2] (positive) and n stays below nu_max; the ghost beside them takes the mirrored slope,
     // so the wall face's left state is exactly the mirror of its right state.
     const double n_max = nu_max * 6.0 / 3.141592653589793;
-    for (int j = 1; j < nloc - 1; ++j) {
-        const int g = i0 - 2 + j;
-        if (g != 0 && g != M_ - 1) continue;
+    // (Slot j holds cell i0 - 2 + j; only the slots of the named cells are visited.)
+    for (int g : {0, M_ - 1}) {
+        const int j = g - i0 + 2;
+        if (j < 1 || j > nloc - 2) continue;
         const int jn = g == 0 ? j + 1 : j - 1; // interior neighbour
         const double dir = g == 0 ? 1.0 : -1.0; // slope = (neighbour - cell) / (neighbour offset)
         // The difference to the interior neighbour, scaled to this cell's width.
@@ -427,9 +428,9 @@ bool Semidiscretization::prepare(double t, double* Ug, int i0, int nloc, bool it
             slope(k)[j] = sk;
         }
     }
-    for (int j = 1; j < nloc - 1; ++j) {
-        const int g = i0 - 2 + j;
-        if (g != -1 && g != M_) continue;
+    for (int g : {-1, M_}) {
+        const int j = g - i0 + 2;
+        if (j < 1 || j > nloc - 2) continue;
         const int jc = g == -1 ? j + 1 : j - 1; // the mirrored real cell
         slope(0)[j] = -slope(0)[jc];
         slope(1)[j] = slope(1)[jc];

@@ -277,7 +277,7 @@ void Engine<F>::predict(int i) {
     // cells, so a cell's 27 neighbours wrap at most one way per axis: image bx + 2 by + 4 bz (b = 1 where
     // that axis wraps), at most 8 images, filled once instead of once per occupied neighbour cell. Only
     // image 0 is used when no neighbour is a periodic image.
-    double shift[3 * 8];
+    double shift[3 * max_images];
     // Gather the neighbours of the 27 cells level by level through their lists: the 27 list
     // walks are independent, so their memory loads overlap instead of waiting one on another
     // (pointer chasing through a large system's lists is latency-bound otherwise).
@@ -326,7 +326,7 @@ void Engine<F>::predict(int i) {
         }
         one_image = wx == 0 && wy == 0 && wz == 0;
         if (!one_image)
-            for (int m = 1; m < 8; ++m) {
+            for (int m = 1; m < max_images; ++m) {
                 shift[3 * m + 0] = p.r.x - ((m & 1) ? wx : 0.0);
                 shift[3 * m + 1] = p.r.y - ((m & 2) ? wy : 0.0);
                 shift[3 * m + 2] = p.r.z - ((m & 4) ? wz : 0.0);

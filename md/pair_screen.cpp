@@ -177,6 +177,7 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
     const __m512i self = _mm512_set1_epi32(in.self);
     // With periodic images, the eight reference points (one per image) as one register per axis: a
     // candidate's image then picks its own by a permute instead of a gather from memory.
+    static_assert(max_images == 8, "the AVX-512 screen holds one reference point per image in one register");
     __m512d tabx = r1x, taby = r1y, tabz = r1z;
     if (!in.one_image) {
         tabx = _mm512_set_pd(R[21], R[18], R[15], R[12], R[9], R[6], R[3], R[0]);

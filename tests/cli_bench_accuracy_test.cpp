@@ -49,6 +49,14 @@ TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
     EXPECT_NE(r.out.find("apply to 'continuum' only"), std::string::npos) << r.out;
     r = run("bench md-error --case no-such-scene --quick");
     EXPECT_EQ(r.code, 2) << r.out;
+    // An override one of the ladder's backends cannot take: one error naming the run, before the
+    // reference is computed.
+    r = run("bench continuum --quick --case shock-frictionless --backend explicit,sundials "
+            "--set continuum.explicit_scheme=euler");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("the sundials run of shock-frictionless"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("continuum.explicit_scheme"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("reference, sundials"), std::string::npos) << r.out;
 }
 
 TEST(CliBench, QuickAccuracyWritesTheEqualAccuracyTableAsJson) {
@@ -101,6 +109,22 @@ TEST(CliBench, QuickContinuumWritesItsRowsAndTheParetoFigure) {
         EXPECT_GT(row["cpu_per_cycle"].get<double>(), 0.0);
         EXPECT_GT(row["steps"].get<double>(), 0.0);
     }
+    // An override of the explicit backend alone (its scheme: forward Euler is issue 4's reference; SSP-RK3,
+    // the default, runs in a fraction of a second here) reaches the file too: the file names the ladder's
+    // scheme from the scene its first run loads.
+    const fs::path euler = dir / "explicit.json";
+    fs::remove(euler);
+    const Result e = run("bench continuum --quick --case shock-frictionless --backend explicit --cells 100 "
+                         "--set continuum.explicit_scheme=ssprk3 --reference-dir " + refs.string() + " --json " + euler.string());
+    ASSERT_EQ(e.code, 0) << e.out;
+    std::ifstream ein(euler);
+    const nlohmann::json je = nlohmann::json::parse(ein);
+    ASSERT_EQ(je["overrides"].size(), 1u);
+    EXPECT_EQ(je["overrides"][0], "continuum.explicit_scheme=ssprk3");
+    EXPECT_TRUE(je["grid"].is_string());
+    ASSERT_EQ(je["rows"].size(), 2u); // the reference (read back) and the one explicit run
+    EXPECT_EQ(je["rows"][1]["integrator"], "explicit");
+    EXPECT_GT(je["rows"][1]["E_nu"].get<double>(), 0.0);
     // The stored reference is the fine uniform solution whatever the default grid (stretched).
     ASSERT_EQ(std::distance(fs::directory_iterator(refs), fs::directory_iterator()), 1);
     const Result scene = run("scene " + fs::directory_iterator(refs)->path().string());

@@ -13,6 +13,7 @@
 
 #include "continuum/closures.hpp"
 #include "continuum/solver.hpp"
+#include "shock/errors.hpp"
 #include "shock/profile_io.hpp"
 #include "shock/scene.hpp"
 
@@ -34,6 +35,31 @@ SceneOverrides base_overrides(const ContinuumBenchOptions& o, const std::string&
             {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)}};
 }
 
+// A ladder run's scene overrides: the run's own settings, then the caller's (--set).
+SceneOverrides ladder_overrides(const ContinuumBenchOptions& o, const std::string& scene, const std::string& integ,
+                                int cells, double rtol, const std::string& limiter) {
+    return concat_overrides(base_overrides(o, scene, integ, cells, rtol, limiter), o.overrides);
+}
+
+// Every run of the ladder loads its scene before the first one starts (the reference of a scene alone can
+// take minutes): an override that does not apply to one of the backends (continuum.explicit_scheme with
+// sundials, say), a bad value or an unknown key is one clear error now, not a "failed" row per run after
+// hours of benchmarks, or a JSON file that cannot be written at the end.
+void check_ladder(const ContinuumBenchOptions& o) {
+    for (const std::string& scene : o.scenes)
+        for (const std::string& limiter : o.limiters)
+            for (const std::string& integ : o.integrators)
+                for (int cells : o.cells)
+                    for (double rtol : o.rtols) {
+                        try {
+                            (void)load_scene(scene, ladder_overrides(o, scene, integ, cells, rtol, limiter));
+                        } catch (const std::exception& e) {
+                            throw InputError(fmt::format("bench continuum: the {} run of {} on {} cells (limiter {}, rtol {}): {}",
+                                                         integ, scene, cells, limiter, rtol, e.what()));
+                        }
+                    }
+}
+
 } // namespace
 
 // The comparison metrics of the report (validation/metrics), averaged over phases: one definition of
@@ -46,6 +72,7 @@ std::pair<double, double> profile_errors(const Profile& a, const Profile& b) {
 }
 
 std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
+    check_ladder(o);
     std::vector<ContinuumBenchRow> rows;
     auto log = [&](const std::string& s) { if (o.log) o.log(s); };
     for (const std::string& scene : o.scenes) {
@@ -117,7 +144,7 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
                     log(fmt::format("{}: {} {} {} cells rtol {}", scene, integ, limiter, cells, rtol));
                     try {
                         const Profile p =
-                            run(scene, concat_overrides(base_overrides(o, scene, integ, cells, rtol, limiter), o.overrides));
+                            run(scene, ladder_overrides(o, scene, integ, cells, rtol, limiter));
                         const auto [enu, eT] = profile_errors(p, ref);
                         r.cpu_per_cycle = p.stats.at("cpu_seconds_per_cycle");
                         r.wall_per_cycle = p.stats.at("wall_seconds_per_cycle");
@@ -208,9 +235,12 @@ nlohmann::ordered_json continuum_bench_json(const std::vector<ContinuumBenchRow>
     json ov = json::array();
     for (const auto& [k, v] : o.overrides) ov.push_back(k + "=" + v);
     doc["overrides"] = ov;
-    // The ladder's effective scheme (the defaults the overrides leave alone), so a plot can name it.
-    if (!o.scenes.empty()) {
-        const Scene s = load_scene(o.scenes.front(), o.overrides);
+    // The ladder's effective scheme (the defaults the overrides leave alone), so a plot can name it: the
+    // scene of its first run, as that run loaded it (overrides such as continuum.explicit_scheme need
+    // their backend).
+    if (!o.scenes.empty() && !o.integrators.empty() && !o.cells.empty() && !o.rtols.empty() && !o.limiters.empty()) {
+        const Scene s = load_scene(o.scenes.front(), ladder_overrides(o, o.scenes.front(), o.integrators.front(),
+                                                                      o.cells.front(), o.rtols.front(), o.limiters.front()));
         doc["grid"] = s.continuum.grid;
         doc["max_order"] = s.continuum.max_order;
     }

@@ -18,6 +18,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def scheme(row, doc):
+    """The integrator, with the explicit backend's scheme: forward Euler (issue 4's reference) and SSP-RK3
+    get fronts of their own."""
+    if row["integrator"] != "explicit":
+        return row["integrator"]
+    euler = "continuum.explicit_scheme=euler" in doc["overrides"]
+    return "explicit forward Euler" if euler else "explicit SSP-RK3"
+
+
 def label(row, doc):
     parts = [row["integrator"], row["limiter"], doc.get("grid", "?")]
     if row["integrator"] == "sundials" and doc.get("max_order", 5) != 5:
@@ -55,12 +64,13 @@ def main(argv):
                 continue
             key = (row["scene"], label(row, doc))
             series.setdefault(key, []).append((1e3 * row["cpu_per_cycle"], 100 * row["E_nu"], row["cells"],
-                                               row["integrator"]))
+                                               scheme(row, doc)))
     scenes = sorted({s for s, _ in series})
     if not scenes:
         sys.exit("no benchmark rows to plot")
     fig, axes = plt.subplots(1, len(scenes), figsize=(6.5 * len(scenes), 6.6), squeeze=False)
-    markers = {"sundials": "o", "petsc": "s", "explicit": "^"}
+    markers = {"sundials": "o", "petsc": "s", "explicit SSP-RK3": "^", "explicit forward Euler": "v"}
+    lowest = min(p[0] for pts in series.values() for p in pts)
     for ax, scene in zip(axes[0], scenes):
         fronts = {}
         for (s, lab), pts in sorted(series.items()):
@@ -79,7 +89,7 @@ def main(argv):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(left=0.08)
-        ax.set_ylim(bottom=8)
+        ax.set_ylim(bottom=min(8.0, lowest / 1.5))
         ax.set_xlabel("E_nu against the 3,200-cell reference (%)")
         ax.set_ylabel("CPU ms per cycle")
         ax.set_title(scene)

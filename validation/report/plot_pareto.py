@@ -28,12 +28,12 @@ def scheme(row, doc):
 
 
 def label(row, doc):
-    parts = [row["integrator"], row["limiter"], doc.get("grid", "?")]
+    parts = [scheme(row, doc), row["limiter"], doc.get("grid", "?")]
     if row["integrator"] == "sundials" and doc.get("max_order", 5) != 5:
         parts.append(f"max order {doc['max_order']}")
     for kv in doc["overrides"]:
         key, value = kv.split("=", 1)
-        if key not in ("continuum.grid", "continuum.max_order"):
+        if key not in ("continuum.grid", "continuum.max_order", "continuum.explicit_scheme"):
             parts.append(f"{key.replace('continuum.', '')}={value}")
     if row["integrator"] != "explicit":
         parts.append(f"rtol {row['rtol']:g}")

@@ -112,12 +112,12 @@ TEST(CliBench, QuickContinuumWritesItsRowsAndTheParetoFigure) {
     // An override of the explicit backend alone (its scheme: forward Euler is issue 4's reference; SSP-RK3,
     // the default, runs in a fraction of a second here) reaches the file too: the file names the ladder's
     // scheme from the scene its first run loads.
-    const fs::path euler = dir / "explicit.json";
-    fs::remove(euler);
+    const fs::path explicit_json = dir / "explicit.json";
+    fs::remove(explicit_json);
     const Result e = run("bench continuum --quick --case shock-frictionless --backend explicit --cells 100 "
-                         "--set continuum.explicit_scheme=ssprk3 --reference-dir " + refs.string() + " --json " + euler.string());
+                         "--set continuum.explicit_scheme=ssprk3 --reference-dir " + refs.string() + " --json " + explicit_json.string());
     ASSERT_EQ(e.code, 0) << e.out;
-    std::ifstream ein(euler);
+    std::ifstream ein(explicit_json);
     const nlohmann::json je = nlohmann::json::parse(ein);
     ASSERT_EQ(je["overrides"].size(), 1u);
     EXPECT_EQ(je["overrides"][0], "continuum.explicit_scheme=ssprk3");

@@ -35,6 +35,11 @@ SceneOverrides base_overrides(const ContinuumBenchOptions& o, const std::string&
             {"sampling.cycles", std::to_string(o.cycles)}, {"sampling.phases", std::to_string(o.phases)}};
 }
 
+// The tolerances a backend's ladder runs at: the explicit integrator has none, so it runs once per grid.
+std::vector<double> ladder_rtols(const ContinuumBenchOptions& o, const std::string& integ) {
+    return integ == "explicit" ? std::vector<double>{o.rtols.front()} : o.rtols;
+}
+
 // A ladder run's scene overrides: the run's own settings, then the caller's (--set).
 SceneOverrides ladder_overrides(const ContinuumBenchOptions& o, const std::string& scene, const std::string& integ,
                                 int cells, double rtol, const std::string& limiter) {
@@ -50,12 +55,13 @@ void check_ladder(const ContinuumBenchOptions& o) {
         for (const std::string& limiter : o.limiters)
             for (const std::string& integ : o.integrators)
                 for (int cells : o.cells)
-                    for (double rtol : o.rtols) {
+                    for (double rtol : ladder_rtols(o, integ)) {
                         try {
                             (void)load_scene(scene, ladder_overrides(o, scene, integ, cells, rtol, limiter));
                         } catch (const std::exception& e) {
-                            throw InputError(fmt::format("bench continuum: the {} run of {} on {} cells (limiter {}, rtol {}): {}",
-                                                         integ, scene, cells, limiter, rtol, e.what()));
+                            const std::string tol = integ == "explicit" ? "" : fmt::format(", rtol {}", rtol);
+                            throw InputError(fmt::format("bench continuum: the {} run of {} on {} cells (limiter {}{}): {}",
+                                                         integ, scene, cells, limiter, tol, e.what()));
                         }
                     }
 }
@@ -119,9 +125,8 @@ std::vector<ContinuumBenchRow> bench_continuum(const ContinuumBenchOptions& o) {
         std::map<std::string, double> last_cost_per_cell2;
         for (const std::string& limiter : o.limiters)
         for (const std::string& integ : o.integrators) {
-            const std::vector<double> tols = integ == "explicit" ? std::vector<double>{o.rtols.front()} : o.rtols;
             for (int cells : o.cells) {
-                for (double rtol : tols) {
+                for (double rtol : ladder_rtols(o, integ)) {
                     if (cells == o.reference_cells && integ == "sundials" && rtol == o.reference_rtol &&
                         limiter == o.reference_limiter)
                         continue;

@@ -6,8 +6,9 @@ Usage: /usr/bin/python3 validation/report/plot_pareto.py OUT.png RUN.json [RUN.j
 Each RUN.json is written by `granshock bench continuum ... --json RUN.json`; runs that differ only in
 their scene overrides (--set continuum.grid=uniform, continuum.max_order=2, ...) are told apart by
 those overrides. One panel per scene: CPU ms per cycle against E_nu (log-log), one marker per run, and
-for each integrator the Pareto front (the runs no other run of that integrator beats in both cost and
-error). The shaded box is issue 4's target: E_nu < 1 % at <= 20 ms per cycle.
+for each integrator (the explicit one by scheme: SSP-RK3, or forward Euler with
+--set continuum.explicit_scheme=euler) the Pareto front (the runs no other run of that integrator beats
+in both cost and error). The shaded box is issue 4's target: E_nu < 1 % at <= 20 ms per cycle.
 """
 import json
 import sys
@@ -70,7 +71,8 @@ def main(argv):
         sys.exit("no benchmark rows to plot")
     fig, axes = plt.subplots(1, len(scenes), figsize=(6.5 * len(scenes), 6.6), squeeze=False)
     markers = {"sundials": "o", "petsc": "s", "explicit SSP-RK3": "^", "explicit forward Euler": "v"}
-    lowest = min(p[0] for pts in series.values() for p in pts)
+    costs = [p[0] for pts in series.values() for p in pts if p[0] > 0]
+    lowest = min(costs) if costs else 8.0
     for ax, scene in zip(axes[0], scenes):
         fronts = {}
         for (s, lab), pts in sorted(series.items()):

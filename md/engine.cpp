@@ -56,6 +56,17 @@ int cells_along(double L, bool periodic) {
     return std::max(n, 1);
 }
 
+// The minimum image of a coordinate difference d across a periodic side of length L. Positions lie in
+// their cells, within [0, L), so |d| < L and at most one period is added or taken away. At a contact
+// this equals d - L nearbyint(d / L) bit for bit: the two could differ only where d / L rounds to 1/2,
+// and a contact has |d| <= 1 + 1e-9 < L / 2 (L >= 3) or |d| >= L - 1 - 1e-9 > L / 2. It costs two
+// compares where nearbyint was a library call (the baseline x86-64 has no rounding instruction, and the
+// call also spilled the collision's registers).
+inline double min_image(double d, double L) {
+    const double h = 0.5 * L;
+    return d > h ? d - L : (d < -h ? d + L : d);
+}
+
 // Time for a linear coordinate x (speed v) to reach `wall` when moving towards it: never negative,
 // so a particle found a hair past its boundary by round-off leaves at once instead of never.
 inline double exit_time(double x, double v, double wall) {
@@ -199,8 +210,10 @@ void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v
     for (int i = 0; i < n_; ++i) predict(i);
 }
 
+// Inlined into every event: it is a handful of operations, and as a call it made the collision spill
+// its registers around each of its two streams.
 template <bool F>
-void Engine<F>::stream(int i, double t) {
+inline void Engine<F>::stream(int i, double t) {
     Particle& p = part_[static_cast<std::size_t>(i)];
     const double dt = t - p.t;
     if (dt != 0.0) {
@@ -514,9 +527,9 @@ void Engine<F>::do_pair(int i, int j) {
     Particle& b = part_[static_cast<std::size_t>(j)];
     Vec3 dr = a.r - b.r;
     // Minimum image: at contact |dr| = 1 and every periodic side is >= 3, so it is unambiguous.
-    if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
-    if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
-    if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
+    if (per_x_) dr.x = min_image(dr.x, cfg_.lx);
+    if (per_y_) dr.y = min_image(dr.y, cfg_.ly);
+    if (per_z_) dr.z = min_image(dr.z, cfg_.lz);
     const double d = norm(dr);
     const double overlap = 1.0 - d;
     if (overlap > ctr_.deepest_overlap) ctr_.deepest_overlap = overlap;

@@ -167,7 +167,7 @@ private:
         bool after_plate;          // the particle's last event was a plate contact at its current time
     };
 
-    void stream(int i, double t);
+    [[gnu::always_inline]] inline void stream(int i, double t); // defined in engine.cpp, its only user
     void predict(int i);
     void process(int i, double t);
     void do_pair(int i, int j);

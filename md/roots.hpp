@@ -98,7 +98,7 @@ inline double linear_time(double x0, double v, double wall) {
 // now. gravity >= 0 (0 is allowed: straight-line motion); gravity < 0 throws std::invalid_argument.
 // Both roots are evaluated without cancellation: the one whose formula would subtract nearly equal
 // numbers is written as 2 d / (...) with d = z0 - level.
-inline double fall_time(double z0, double vz0, double gravity, double level, bool upward_crossing) {
+[[gnu::always_inline]] inline double fall_time(double z0, double vz0, double gravity, double level, bool upward_crossing) {
     if (!(gravity >= 0)) detail::throw_bad_gravity(gravity);
     const double d = z0 - level;                  // height above the level
     const double disc = vz0 * vz0 + 2.0 * gravity * d; // = (speed at the level)^2

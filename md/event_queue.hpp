@@ -161,7 +161,7 @@ private:
         overflow_.push_back(i);
     }
     // Where t belongs: the heap (current bucket or earlier), a bucket, or overflow.
-    void link(int i) {
+    [[gnu::always_inline]] void link(int i) {
         const double t = t_[static_cast<std::size_t>(i)];
         if (!built_) { push_overflow(i); return; }
         const double x = (t - base_) / dt_;
@@ -196,8 +196,13 @@ private:
         else head_[static_cast<std::size_t>(l)] = nx;
         if (nx >= 0) prev_[static_cast<std::size_t>(nx)] = pv;
     }
-    // Make the heap hold the earliest events (unless every time is +inf).
+    // Make the heap hold the earliest events (unless every time is +inf). The calendar is asked twice
+    // per event (top_time, then top) and the heap is nearly always ready: that test is inlined, the
+    // advance to later buckets is not.
     void settle() {
+        if (heap_.empty()) advance();
+    }
+    [[gnu::noinline]] void advance() {
         while (heap_.empty()) {
             if (!built_ || cur_ + 1 >= nb_) {
                 if (!rebuild()) return; // nothing finite pending

@@ -123,7 +123,7 @@ public:
     }
     double time_of(int i) const { return t_[static_cast<std::size_t>(i)]; }
 
-    void update(int i, double t) {
+    [[gnu::always_inline]] void update(int i, double t) {
         unlink(i);
         t_[static_cast<std::size_t>(i)] = t;
         link(i);

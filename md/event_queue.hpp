@@ -123,6 +123,8 @@ public:
     }
     double time_of(int i) const { return t_[static_cast<std::size_t>(i)]; }
 
+    // Every prediction ends here. Forced inline, with link(): as calls they cost the MD benchmarks
+    // 1-3 % (README, session 12), GCC having kept them out of line.
     [[gnu::always_inline]] void update(int i, double t) {
         unlink(i);
         t_[static_cast<std::size_t>(i)] = t;

@@ -98,6 +98,8 @@ inline double linear_time(double x0, double v, double wall) {
 // now. gravity >= 0 (0 is allowed: straight-line motion); gravity < 0 throws std::invalid_argument.
 // Both roots are evaluated without cancellation: the one whose formula would subtract nearly equal
 // numbers is written as 2 d / (...) with d = z0 - level.
+// Forced inline: a prediction of a plate scene has four call sites, and GCC kept it out of line (the
+// frictional benchmark ran 3.8 % faster inlined; README, session 12).
 [[gnu::always_inline]] inline double fall_time(double z0, double vz0, double gravity, double level, bool upward_crossing) {
     if (!(gravity >= 0)) detail::throw_bad_gravity(gravity);
     const double d = z0 - level;                  // height above the level

@@ -10,6 +10,7 @@
 
 #include "md/bytes.hpp"
 #include "md/collision.hpp"
+#include "md/periodic.hpp"
 #include "md/roots.hpp"
 
 namespace granshock::md {
@@ -54,17 +55,6 @@ int cells_along(double L, bool periodic) {
     int n = static_cast<int>(std::floor(L / min_cell));
     if (periodic && n < 3) n = 3;
     return std::max(n, 1);
-}
-
-// The minimum image of a coordinate difference d across a periodic side of length L. Positions lie in
-// their cells, within [0, L), so |d| < L and at most one period is added or taken away. At a contact
-// this equals d - L nearbyint(d / L) bit for bit: the two could differ only where d / L rounds to 1/2,
-// and a contact has |d| <= 1 + 1e-9 < L / 2 (L >= 3) or |d| >= L - 1 - 1e-9 > L / 2. It costs two
-// compares where nearbyint was a library call (the baseline x86-64 has no rounding instruction, and the
-// call also spilled the collision's registers).
-inline double min_image(double d, double L) {
-    const double h = 0.5 * L;
-    return d > h ? d - L : (d < -h ? d + L : d);
 }
 
 // Time for a linear coordinate x (speed v) to reach `wall` when moving towards it: never negative,
@@ -810,9 +800,9 @@ void Engine<F>::visit_neighbours(int i, double t, const Vec3& ri, Visit&& visit)
                 for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
                     if (j == i) continue;
                     Vec3 dr = ri - state_at(j, t).r;
-                    if (per_x_) dr.x -= cfg_.lx * std::nearbyint(dr.x / cfg_.lx);
-                    if (per_y_) dr.y -= cfg_.ly * std::nearbyint(dr.y / cfg_.ly);
-                    if (per_z_) dr.z -= cfg_.lz * std::nearbyint(dr.z / cfg_.lz);
+                    if (per_x_) dr.x = min_image(dr.x, cfg_.lx);
+                    if (per_y_) dr.y = min_image(dr.y, cfg_.ly);
+                    if (per_z_) dr.z = min_image(dr.z, cfg_.lz);
                     visit(j, dr);
                 }
             }

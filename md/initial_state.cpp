@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "md/periodic.hpp"
+
 namespace granshock::md {
 
 InitialState random_layer(const EngineConfig& c, Rng& rng) {
@@ -46,8 +48,8 @@ InitialState random_layer(const EngineConfig& c, Rng& rng) {
                     const int jx = (ix + dx + gx) % gx, jy = (iy + dy + gy) % gy;
                     for (int k : grid[static_cast<std::size_t>((jz * gy + jy) * gx + jx)]) {
                         Vec3 d = p - s.r[static_cast<std::size_t>(k)];
-                        if (!c.wall_x) d.x -= c.lx * std::nearbyint(d.x / c.lx);
-                        if (!c.wall_y) d.y -= c.ly * std::nearbyint(d.y / c.ly);
+                        if (!c.wall_x) d.x = min_image(d.x, c.lx);
+                        if (!c.wall_y) d.y = min_image(d.y, c.ly);
                         if (norm2(d) < dmin2) return false;
                     }
                 }

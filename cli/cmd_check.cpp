@@ -21,6 +21,10 @@ Runner add_check_command(CLI::App& app) {
     cmd->add_option("--rtol", opt->rtol, "Relative tolerance (deterministic inputs)")->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--atol", opt->atol, "Absolute tolerance")->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--worst", opt->worst, "How many of the worst values to print")->capture_default_str()->check(CLI::NonNegativeNumber);
+    cmd->add_option("--min-mass-snr", opt->min_mass_snr,
+                    "Statistical inputs: compare w, T and Theta only in bins whose nu is at least this many standard "
+                    "errors in both files (elsewhere a bin's average is that of a few grains); 0 compares every bin")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
     return [result, reference, opt]() -> int {
         const Profile a = read_profile(*result);
         const Profile b = read_profile(*reference);
@@ -29,6 +33,10 @@ Runner add_check_command(CLI::App& app) {
                    rep.statistical ? "statistical" : "deterministic", *result, *reference, rep.compared, rep.failed,
                    rep.statistical ? fmt::format("k = {} combined standard errors", opt->k)
                                    : fmt::format("rtol = {}, atol = {}", opt->rtol, opt->atol));
+        if (rep.unresolved > 0)
+            fmt::print("{} values of w, T and Theta not compared: their bin's mass is below {} standard errors of nu in "
+                       "one of the files (--min-mass-snr)\n",
+                       rep.unresolved, opt->min_mass_snr);
         if (!rep.worst.empty()) fmt::print("worst values (score = deviation / allowed; > 1 fails):\n");
         for (const auto& f : rep.worst) {
             if (f.dataset == "plate_pressure" || f.dataset == "z_cm")

@@ -412,8 +412,12 @@ void Engine<F>::predict(int i) {
         const double b = dot(dr, dv);
         const double r2m1 = norm2(dr) - 1.0;
         if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
+        // A pair that j's own next event precedes is left to j (see the header: "Leave a pair to the
+        // partner whose event comes first"): first by the same lower bound, then by the exact root.
+        const double tj = queue_.time_of(j) - now;
+        if (r2m1 - 1e-14 >= -2.0 * b * tj * (1.0 + 1e-9)) continue;
         const double t = pair_time(dr, dv);
-        if (t < best) {
+        if (t < best && !(tj < t)) {
             best = t;
             type = EventType::pair;
             partner = j;

@@ -12,6 +12,15 @@
 // - One scheduled event per particle (the earliest of its candidates). A pair event stores the
 //   partner's collision counter at prediction time; if the partner has collided since, the event is
 //   stale and only the popped particle is re-predicted.
+// - Leave a pair to the partner whose event comes first: a prediction of i skips a candidate j whose
+//   own scheduled event E_j is earlier than their contact time t_ij. That is safe because every event,
+//   whatever its kind (a collision, a crossing, a stale pair), ends in a full prediction of its
+//   particle, and a particle's scheduled time changes only through such a prediction; so j is
+//   re-predicted at E_j < t_ij, with i among its candidates, and the invariant "for each pair of
+//   neighbours, min(E_i, E_j) <= t_ij" holds after every prediction. (E_j = t_ij up to round-off is
+//   the zero-delay case: the pair then collides at once when j is re-predicted.) Without it, i would
+//   schedule a collision that j's earlier event mostly invalidates: session 13 measured 60 % fewer
+//   stale events, 6 % fewer predictions and 40 % fewer exact roots.
 // - Round-off: an overlapping, approaching pair or plate contact collides at once (zero delay, counted);
 //   an overlapping receding one gets no event; particles are never moved to "fix" overlaps; event
 //   times never go backwards (checked on every event); the deepest overlap met at a collision is

@@ -2,6 +2,7 @@
 // read again by today's schema (a key added since takes its default in both), and nothing else.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "shock/errors.hpp"
@@ -71,4 +72,70 @@ TEST(RegressionCheck, DifferentScenesAndUnreadableScenesAreNotComparable) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("does not parse"), std::string::npos) << e.what();
     }
+}
+
+namespace {
+
+// An MD-like profile: every field with standard errors, nu = 0.3 +- 0.01 everywhere.
+Profile statistical_profile() {
+    Profile p = deterministic_profile();
+    p.engine = "md";
+    p.nu_err = Field2(p.P(), p.Z(), 0.01);
+    p.T_err = Field2(p.P(), p.Z(), 0.05);
+    p.w_err = Field2(p.P(), p.Z(), 0.02);
+    p.plate_pressure_err.assign(p.plate_pressure.size(), 0.1);
+    p.z_cm_err.assign(p.z_cm.size(), 0.1);
+    return p;
+}
+
+} // namespace
+
+// A bin that a single grain crossed in one block of cycles: its nu is no more than its error, and its
+// w and T are that grain's, with a zero blocking error. Two equivalent runs disagree there whatever
+// k is, so the averages of such bins are not compared; nu itself still is.
+TEST(RegressionCheck, MassWeightedAveragesAreComparedOnlyWhereTheMassIsResolved) {
+    const Profile ref = statistical_profile();
+    Profile res = ref;
+    const std::size_t sparse = 3 * ref.Z() + 7, dense = 2 * ref.Z() + 1;
+    Profile r2 = ref;
+    r2.nu.v[sparse] = 1e-5;
+    r2.nu_err.v[sparse] = 1e-5; // one block of three held the grain
+    r2.w.v[sparse] = -5.9;
+    r2.w_err.v[sparse] = 0.0;
+    r2.T.v[sparse] = 13.6;
+    r2.T_err.v[sparse] = 0.0;
+    res.nu.v[sparse] = 0.0; // the other run had no grain there
+    res.nu_err.v[sparse] = 0.0;
+    res.w.v[sparse] = 0.0;
+    res.w_err.v[sparse] = 0.0;
+    res.T.v[sparse] = 0.0;
+    res.T_err.v[sparse] = 0.0;
+    auto rep = validation::check_profiles(res, r2, validation::CheckOptions{});
+    EXPECT_TRUE(rep.passed()) << rep.failed;
+    EXPECT_EQ(rep.unresolved, 2u); // w and T of the one sparse bin
+    // Demanding resolution nowhere (--min-mass-snr 0) compares every bin: the sparse one then fails.
+    validation::CheckOptions all;
+    all.min_mass_snr = 0.0;
+    rep = validation::check_profiles(res, r2, all);
+    EXPECT_FALSE(rep.passed());
+    EXPECT_EQ(rep.unresolved, 0u);
+
+    // Where the mass is resolved in both, a mass-weighted average off by 10 combined errors (twice the
+    // k = 5 allowed) fails.
+    Profile r3 = ref;
+    r3.w.v[dense] += 10.0 * std::hypot(ref.w_err.v[dense], ref.w_err.v[dense]);
+    rep = validation::check_profiles(ref, r3, validation::CheckOptions{});
+    EXPECT_FALSE(rep.passed());
+    EXPECT_EQ(rep.failed, 1u);
+    EXPECT_EQ(rep.worst.at(0).dataset, "w");
+
+    // Mass missing from a bin is caught by nu, resolved or not.
+    Profile r4 = ref;
+    r4.nu.v[dense] = 0.0;
+    r4.nu_err.v[dense] = 0.0;
+    rep = validation::check_profiles(ref, r4, validation::CheckOptions{});
+    EXPECT_FALSE(rep.passed());
+    bool nu_failed = false;
+    for (const auto& f : rep.worst) nu_failed |= f.dataset == "nu" && f.score > 1.0;
+    EXPECT_TRUE(nu_failed);
 }

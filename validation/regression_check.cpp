@@ -57,14 +57,24 @@ CheckReport check_profiles(const Profile& a, const Profile& b, const CheckOption
     CheckReport rep;
     rep.statistical = !a.nu_err.empty() && !b.nu_err.empty();
     std::vector<CheckFailure> all;
+    // Where a bin's mass is resolved in a file: nu at least min_mass_snr of its standard errors
+    // (min_mass_snr = 0: every bin, empty ones included).
+    auto resolved = [&](const Profile& p, std::size_t i) {
+        const double nu = p.nu.v[i], e = p.nu_err.v[i];
+        return !(opt.min_mass_snr > 0) || (nu > 0 && nu >= opt.min_mass_snr * e);
+    };
     auto compare = [&](const char* name, const std::vector<double>& va, const std::vector<double>& vb,
                        const std::vector<double>* ea, const std::vector<double>* eb, std::size_t Z,
-                       const std::vector<double>& phases) {
+                       const std::vector<double>& phases, bool mass_weighted) {
         if (va.empty() && vb.empty()) return;
         if (va.size() != vb.size())
             throw InputError(fmt::format("not comparable: /{} is present in only one file", name));
         const bool stat = rep.statistical && ea && eb && !ea->empty() && !eb->empty();
         for (std::size_t i = 0; i < va.size(); ++i) {
+            if (stat && mass_weighted && !(resolved(a, i) && resolved(b, i))) {
+                ++rep.unresolved;
+                continue;
+            }
             const double x = va[i], y = vb[i];
             double score;
             if (x == y) {
@@ -93,12 +103,13 @@ CheckReport check_profiles(const Profile& a, const Profile& b, const CheckOption
         }
     };
     const std::size_t Z = a.Z();
-    compare("nu", a.nu.v, b.nu.v, &a.nu_err.v, &b.nu_err.v, Z, a.phase);
-    compare("T", a.T.v, b.T.v, &a.T_err.v, &b.T_err.v, Z, a.phase);
-    compare("w", a.w.v, b.w.v, &a.w_err.v, &b.w_err.v, Z, a.phase);
-    compare("Theta", a.Theta.v, b.Theta.v, &a.Theta_err.v, &b.Theta_err.v, Z, a.phase);
-    compare("plate_pressure", a.plate_pressure, b.plate_pressure, &a.plate_pressure_err, &b.plate_pressure_err, 0, a.phase_fine);
-    compare("z_cm", a.z_cm, b.z_cm, &a.z_cm_err, &b.z_cm_err, 0, a.phase);
+    compare("nu", a.nu.v, b.nu.v, &a.nu_err.v, &b.nu_err.v, Z, a.phase, false);
+    compare("T", a.T.v, b.T.v, &a.T_err.v, &b.T_err.v, Z, a.phase, true);
+    compare("w", a.w.v, b.w.v, &a.w_err.v, &b.w_err.v, Z, a.phase, true);
+    compare("Theta", a.Theta.v, b.Theta.v, &a.Theta_err.v, &b.Theta_err.v, Z, a.phase, true);
+    compare("plate_pressure", a.plate_pressure, b.plate_pressure, &a.plate_pressure_err, &b.plate_pressure_err, 0, a.phase_fine,
+            false);
+    compare("z_cm", a.z_cm, b.z_cm, &a.z_cm_err, &b.z_cm_err, 0, a.phase, false);
     const std::size_t n = std::min<std::size_t>(all.size(), static_cast<std::size_t>(std::max(0, opt.worst)));
     std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n), all.end(),
                       [](const CheckFailure& x, const CheckFailure& y) { return x.score > y.score; });

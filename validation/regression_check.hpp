@@ -1,7 +1,12 @@
 #pragma once
 // Regression checks of profiles: RESULT against REFERENCE, value by value. Statistical inputs (both
 // carry standard errors) pass within k combined standard errors; deterministic inputs within
-// |a - b| <= atol + rtol |b|. Files that are not comparable (different scene, grids or engine kind)
+// |a - b| <= atol + rtol |b|. In statistical inputs the mass-weighted averages (w, T, Theta) of a bin
+// are compared only where the bin's mass is resolved in both files (nu >= min_mass_snr standard
+// errors of nu): in a bin that a few grains crossed in one block of cycles, the average is that of a
+// few grains and its blocking error is zero or meaningless, so two equivalent runs differ there by
+// far more than their "errors". nu itself is compared in every bin, so missing or extra mass is
+// still caught. Files that are not comparable (different scene, grids or engine kind)
 // are refused with an InputError naming the difference.
 #include <string>
 #include <vector>
@@ -15,6 +20,7 @@ struct CheckOptions {
     double rtol = 1e-6;   // deterministic inputs
     double atol = 1e-10;
     int worst = 10;       // how many worst values to report
+    double min_mass_snr = 2.0; // statistical inputs: w, T, Theta compared where nu >= this many errors (0: everywhere)
 };
 
 struct CheckFailure {
@@ -28,6 +34,7 @@ struct CheckFailure {
 struct CheckReport {
     bool statistical = false;
     std::size_t compared = 0, failed = 0;
+    std::size_t unresolved = 0; // statistical: values of w, T, Theta not compared (the bin's mass is not resolved)
     std::vector<CheckFailure> worst; // sorted by score, largest first (also the worst passing ones)
     bool passed() const { return failed == 0; }
 };

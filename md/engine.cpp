@@ -98,6 +98,8 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
                 row_off_[k++] = (dz * ny_ + dy) * nx_;
     }
     part_.resize(static_cast<std::size_t>(n_));
+    cell_.assign(static_cast<std::size_t>(n_), 0);
+    count_.assign(static_cast<std::size_t>(n_), 0);
     ev_.assign(static_cast<std::size_t>(n_), Event{-1, 0, EventType::none, false});
     next_.assign(static_cast<std::size_t>(n_), -1);
     prev_.assign(static_cast<std::size_t>(n_), -1);
@@ -128,8 +130,7 @@ int Engine<F>::cell_of(const Vec3& r) const {
 
 template <bool F>
 void Engine<F>::cell_insert(int i, int c) {
-    Particle& p = part_[static_cast<std::size_t>(i)];
-    p.cell = c;
+    cell_[static_cast<std::size_t>(i)] = c;
     const int h = head_[static_cast<std::size_t>(c)];
     next_[static_cast<std::size_t>(i)] = h;
     prev_[static_cast<std::size_t>(i)] = -1;
@@ -148,7 +149,7 @@ void Engine<F>::grow_scratch(std::size_t used) {
 
 template <bool F>
 void Engine<F>::cell_remove(int i) {
-    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int c = cell_[static_cast<std::size_t>(i)];
     const int nx = next_[static_cast<std::size_t>(i)], pv = prev_[static_cast<std::size_t>(i)];
     if (pv >= 0) next_[static_cast<std::size_t>(pv)] = nx;
     else head_[static_cast<std::size_t>(c)] = nx;
@@ -176,7 +177,8 @@ void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v
         p.r = r[static_cast<std::size_t>(i)];
         p.v = v[static_cast<std::size_t>(i)];
         p.t = t0;
-        p.count = 0;
+        p.next = inf;
+        count_[static_cast<std::size_t>(i)] = 0;
         const Vec3& x = p.r;
         if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !std::isfinite(p.v.x) ||
             !std::isfinite(p.v.y) || !std::isfinite(p.v.z))
@@ -223,7 +225,7 @@ template <bool F>
 void Engine<F>::predict(int i) {
     const Particle& p = part_[static_cast<std::size_t>(i)];
     Event& e = ev_[static_cast<std::size_t>(i)];
-    const int c = p.cell;
+    const int c = cell_[static_cast<std::size_t>(i)];
     const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
     double best = inf;
     EventType type = EventType::none;
@@ -414,14 +416,14 @@ void Engine<F>::predict(int i) {
         if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
         // A pair that j's own next event precedes is left to j (see the header: "Leave a pair to the
         // partner whose event comes first"): first by the same lower bound, then by the exact root.
-        const double tj = queue_.time_of(j) - now;
+        const double tj = q.next - now;
         if (r2m1 - 1e-14 >= -2.0 * b * tj * (1.0 + 1e-9)) continue;
         const double t = pair_time(dr, dv);
         if (t < best && !(tj < t)) {
             best = t;
             type = EventType::pair;
             partner = j;
-            pcount = q.count;
+            pcount = count_[static_cast<std::size_t>(j)];
         }
     }
 
@@ -449,6 +451,7 @@ void Engine<F>::predict(int i) {
     e.type = type;
     e.partner = partner;
     e.partner_count = pcount;
+    part_[static_cast<std::size_t>(i)].next = now + best;
     queue_.update(i, now + best);
 }
 
@@ -549,8 +552,8 @@ void Engine<F>::do_pair(int i, int j) {
     ++ctr_.pair_collisions;
     if (o.sticking) ++ctr_.sticking_gg;
     ctr_.dissipated_gg.add(o.dE);
-    ++a.count;
-    ++b.count;
+    ++count_[static_cast<std::size_t>(i)];
+    ++count_[static_cast<std::size_t>(j)];
     if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = t_last_[static_cast<std::size_t>(j)] = now_;
     if (!std::isfinite(a.v.x + a.v.y + a.v.z + b.v.x + b.v.y + b.v.z))
         fail("non-finite velocity after the collision of spheres " + std::to_string(i) + " and " + std::to_string(j));
@@ -606,7 +609,7 @@ void Engine<F>::do_plate(int i) {
         if (k >= F_) k = F_ - 1;
         (*impulse_bins_)[k] += J;
     }
-    ++a.count;
+    ++count_[static_cast<std::size_t>(i)];
     if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = now_;
     if (!std::isfinite(a.v.x + a.v.y + a.v.z)) fail("non-finite velocity after the plate contact of sphere " + std::to_string(i));
     e.after_plate = true;
@@ -638,7 +641,7 @@ void Engine<F>::do_wall(int i, EventType type) {
     ctr_.dissipated_gw.add(o.dE);
     ++ctr_.wall_collisions;
     if (o.sticking) ++ctr_.sticking_gw;
-    ++a.count;
+    ++count_[static_cast<std::size_t>(i)];
     if (cfg_.tc > 0) t_last_[static_cast<std::size_t>(i)] = now_;
     predict(i);
 }
@@ -647,7 +650,7 @@ template <bool F>
 void Engine<F>::do_cross(int i, EventType type) {
     stream(i, now_);
     Particle& a = part_[static_cast<std::size_t>(i)];
-    const int c = a.cell;
+    const int c = cell_[static_cast<std::size_t>(i)];
     int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
     // The new cell follows from the face crossed, not from the position (which round-off may place
     // a hair on the old side); leaving through a periodic face wraps the position by one period.
@@ -684,7 +687,7 @@ void Engine<F>::process(int i, double t) {
     const Event e = ev_[static_cast<std::size_t>(i)];
     switch (e.type) {
     case EventType::pair:
-        if (part_[static_cast<std::size_t>(e.partner)].count != e.partner_count) {
+        if (count_[static_cast<std::size_t>(e.partner)] != e.partner_count) {
             ++ctr_.stale_events;
             stream(i, now_);
             predict(i);
@@ -739,7 +742,10 @@ long long Engine<F>::run_events(long long n) {
 
 template <bool F>
 void Engine<F>::rebase(double dt) {
-    for (auto& p : part_) p.t -= dt;
+    for (auto& p : part_) {
+        p.t -= dt;
+        p.next -= dt; // as the calendar shifts its copy: the same rounding
+    }
     for (auto& t : t_last_) t -= dt;
     queue_.shift(dt);
     now_ -= dt;
@@ -789,7 +795,7 @@ Vec3 Engine<F>::momentum(double t) const {
 template <bool F>
 template <class Visit>
 void Engine<F>::visit_neighbours(int i, double t, const Vec3& ri, Visit&& visit) const {
-    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int c = cell_[static_cast<std::size_t>(i)];
     const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
     for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
@@ -817,7 +823,7 @@ template <bool F>
 void Engine<F>::check_particle(int i) const {
     const double t = now_;
     const State si = state_at(i, t);
-    const int c = part_[static_cast<std::size_t>(i)].cell;
+    const int c = cell_[static_cast<std::size_t>(i)];
     const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
     visit_neighbours(i, t, si.r, [&](int j, const Vec3& dr) {
         const double ov = 1.0 - norm(dr);
@@ -863,7 +869,8 @@ void Engine<F>::check_all(double t) const {
 
 template <bool F>
 double Engine<F>::bytes_per_particle() const {
-    double b = sizeof(Particle) + sizeof(Event) + queue_.bytes_per_particle() + 2 * sizeof(int);
+    double b = sizeof(Particle) + sizeof(Event) + queue_.bytes_per_particle() + 2 * sizeof(int) + sizeof(int) +
+               sizeof(std::uint32_t); // + the cell lists, cell_ and count_
     if constexpr (F) b += sizeof(Vec3);
     if (cfg_.tc > 0) b += sizeof(double);
     b += static_cast<double>(head_.size() * sizeof(int)) / n_;
@@ -885,7 +892,7 @@ void Engine<F>::reorder() {
     };
     std::vector<std::uint64_t> key(static_cast<std::size_t>(n_));
     for (int i = 0; i < n_; ++i) {
-        const int c = part_[static_cast<std::size_t>(i)].cell;
+        const int c = cell_[static_cast<std::size_t>(i)];
         const auto ix = static_cast<std::uint64_t>(c % nx_), iy = static_cast<std::uint64_t>((c / nx_) % ny_),
                    iz = static_cast<std::uint64_t>(c / (nx_ * ny_));
         key[static_cast<std::size_t>(i)] = spread(ix) | spread(iy) << 1 | spread(iz) << 2;
@@ -901,9 +908,12 @@ void Engine<F>::reorder() {
     std::vector<Vec3> nw;
     std::vector<double> nt;
     std::vector<Event> nev(static_cast<std::size_t>(n_));
+    std::vector<int> ncell(static_cast<std::size_t>(n_));
     for (int k = 0; k < n_; ++k) {
-        np[static_cast<std::size_t>(k)] = part_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
-        nev[static_cast<std::size_t>(k)] = ev_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
+        const auto o = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
+        np[static_cast<std::size_t>(k)] = part_[o];
+        nev[static_cast<std::size_t>(k)] = ev_[o];
+        ncell[static_cast<std::size_t>(k)] = cell_[o];
     }
     if constexpr (F) {
         nw.resize(static_cast<std::size_t>(n_));
@@ -918,8 +928,9 @@ void Engine<F>::reorder() {
     part_.swap(np);
     std::fill(head_.begin(), head_.end(), -1);
     for (int k = n_ - 1; k >= 0; --k) {
-        cell_insert(k, part_[static_cast<std::size_t>(k)].cell);
-        part_[static_cast<std::size_t>(k)].count = 0; // all predictions are renewed below
+        cell_insert(k, ncell[static_cast<std::size_t>(k)]);
+        count_[static_cast<std::size_t>(k)] = 0; // all predictions are renewed below
+        part_[static_cast<std::size_t>(k)].next = inf;
         nev[static_cast<std::size_t>(k)].type = EventType::none;
         ev_[static_cast<std::size_t>(k)] = nev[static_cast<std::size_t>(k)];
     }
@@ -968,8 +979,8 @@ void Engine<F>::save_state(ByteWriter& w) const {
         const Event& e = ev_[static_cast<std::size_t>(i)];
         w.put(p.r.x); w.put(p.r.y); w.put(p.r.z); w.put(p.t);
         w.put(p.v.x); w.put(p.v.y); w.put(p.v.z);
-        w.put(static_cast<std::int32_t>(p.cell));
-        w.put(p.count);
+        w.put(static_cast<std::int32_t>(cell_[static_cast<std::size_t>(i)]));
+        w.put(count_[static_cast<std::size_t>(i)]);
         w.put(static_cast<std::int32_t>(e.partner));
         w.put(e.partner_count);
         w.put(static_cast<std::uint8_t>(e.type));
@@ -1003,7 +1014,8 @@ void Engine<F>::load_state(ByteReader& r) {
         r.get(p.r.x, what); r.get(p.r.y, what); r.get(p.r.z, what); r.get(p.t, what);
         r.get(p.v.x, what); r.get(p.v.y, what); r.get(p.v.z, what);
         const int cell = r.get<std::int32_t>(what);
-        p.count = r.get<std::uint32_t>(what);
+        count_[static_cast<std::size_t>(i)] = r.get<std::uint32_t>(what);
+        p.next = inf;
         e.partner = r.get<std::int32_t>(what);
         e.partner_count = r.get<std::uint32_t>(what);
         const auto type = r.get<std::uint8_t>(what);

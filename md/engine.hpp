@@ -161,13 +161,16 @@ public:
     void reorder();
 
 private:
-    // Hot data of one particle, one 64-byte cache line.
+    // Hot data of one particle, one 64-byte cache line. `next` is what a neighbour's prediction needs
+    // besides the motion (the rule "leave a pair to the partner whose event comes first"): kept here,
+    // it comes with the record the screen and the exact root load anyway, where the calendar's copy
+    // was a cache miss per candidate in a large system. The cell and the collision counter, which only
+    // the particle's own events and a partner check read, have arrays of their own.
     struct alignas(64) Particle {
         Vec3 r;              // position at time t
         double t;            // this particle's own time
         Vec3 v;              // velocity at time t
-        int cell;            // current cell
-        std::uint32_t count; // collision counter
+        double next;         // the time of its scheduled event (the calendar's, +inf if none)
     };
     struct Event {
         int partner;               // pair partner, else -1
@@ -208,6 +211,8 @@ private:
     int row_off_[9] = {}; // cell-index offsets of the middle cells of an interior cell's 9 neighbour rows (dz, dy order)
 
     std::vector<Particle> part_;
+    std::vector<int> cell_;              // current cell of each particle
+    std::vector<std::uint32_t> count_;   // collision counter of each particle
     std::vector<Event> ev_;
     BucketQueue queue_;
     std::vector<Vec3> spin_;       // only with friction

@@ -103,8 +103,8 @@ namespace {
     const auto lim = W##_mul_pd(W##_mul_pd(m2, b), vb0);                                                                     \
     keep_expr
 
-// Four candidates per AVX2 register. Each record is read as two 32-byte loads (r, t | v, cell and
-// counter) and four of them are transposed into registers of x, y, z, t, v_x, v_y, v_z: contiguous
+// Four candidates per AVX2 register. Each record is read as two 32-byte loads (r, t | v, next
+// event time) and four of them are transposed into registers of x, y, z, t, v_x, v_y, v_z: contiguous
 // loads and shuffles are cheaper than gathers. Survivors are appended branch-free, as in SSE2.
 __attribute__((target("avx2"), optimize("fp-contract=off")))
 std::size_t pair_screen_avx2(const ScreenInput& in, int* out_j, int* out_s) {

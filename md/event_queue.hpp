@@ -89,7 +89,10 @@ namespace granshock::md {
 // linked lists, and events beyond the window (and +inf) wait in an overflow list. An update is an
 // O(1) unlink and link except in the current bucket; advancing to the next bucket heapifies a
 // handful of events. When the window is spent it is rebuilt from the overflow list, re-sizing the
-// buckets so that each holds about `per_bucket` events (measured from the pending times).
+// buckets so that each holds about `per_bucket` events (measured from the pending times). When the
+// event rate rises within a window (the layer striking the plate, say), the current bucket fills up
+// and its heap grows to hundreds of events; the window is then rebuilt with narrower buckets (see
+// narrow()).
 // The bucket index floor((t - base)/dt) is monotone in t, so the order is exact: events in a later
 // bucket are never earlier than any event in the current heap; ties are broken by index in the heap.
 class BucketQueue {
@@ -111,6 +114,8 @@ public:
         base_ = 0;
         dt_ = 1;
         built_ = false;
+        pushes_ = 0;
+        narrowings_ = 0;
     }
     int size() const { return n_; }
     int top() {
@@ -122,6 +127,10 @@ public:
         return heap_.empty() ? std::numeric_limits<double>::infinity() : heap_[0].t;
     }
     double time_of(int i) const { return t_[static_cast<std::size_t>(i)]; }
+    // How many times the window was rebuilt with narrower buckets, and the current bucket's size (for
+    // tests and measurements).
+    long long narrowings() const { return narrowings_; }
+    std::size_t current_bucket_size() const { return heap_.size(); }
 
     // Every prediction ends here. Forced inline, with link(): as calls they cost the MD benchmarks
     // 1-3 % (README, session 12), GCC having kept them out of line.
@@ -155,6 +164,12 @@ private:
     };
     static constexpr int heap_loc = -1, overflow_loc = -2;
     static constexpr double per_bucket = 8.0;
+    // A current-bucket heap above this many events triggers narrow(). Measured (README, session 13):
+    // the frictional scene's heap averaged 280 events; narrowing at 64 gains it 1.5-1.7 %.
+    static constexpr std::size_t max_heap = 64;
+    // narrow() is allowed once per `every` N pushes onto the heap: an O(N) rebuild of a large system
+    // runs out of cache (at once per N pushes it cost the N = 180,000 cases 20 %).
+    static constexpr long long every = 8;
     static bool less(const Node& a, const Node& b) { return a.t < b.t || (a.t == b.t && a.id < b.id); }
 
     void push_overflow(int i) {
@@ -170,9 +185,12 @@ private:
         if (!(x < static_cast<double>(nb_))) { push_overflow(i); return; } // beyond the window, +inf
         // x < 0 (earlier than the window) belongs to the heap; otherwise floor(x) is the truncation,
         // which avoids a library call on the baseline x86-64 target (no SSE4.1 round instruction).
-        if (x < 0) { heap_push(i); return; }
+        if (x < 0 || static_cast<long long>(x) <= cur_) {
+            heap_push(i);
+            if (heap_.size() > max_heap) [[unlikely]] narrow();
+            return;
+        }
         const long long b = static_cast<long long>(x);
-        if (b <= cur_) { heap_push(i); return; }
         const int bb = static_cast<int>(b);
         loc_[static_cast<std::size_t>(i)] = bb;
         const int h = head_[static_cast<std::size_t>(bb)];
@@ -219,9 +237,35 @@ private:
             head_[static_cast<std::size_t>(cur_)] = -1;
         }
     }
+    // The current bucket holds too many events: the buckets sized from the mean look-ahead at the
+    // window's start are too wide for the present event rate. The heap's events arrived within one
+    // bucket width, so buckets narrower by per_bucket / (heap size) hold about per_bucket events at
+    // this rate; every pending event goes back to the overflow list and a window of such buckets is
+    // built from the earliest. The order of events is exact in any window, so this changes no result.
+    // An O(N) rebuild, allowed once per `every` N pushes onto the heap so that it costs O(1) per update
+    // even if the heap cannot shrink (events at one instant); the next regular rebuild sizes buckets
+    // afresh.
+    // Called from link(), which rebuild() itself calls: not from within a rebuild.
+    [[gnu::noinline]] void narrow() {
+        if (rebuilding_ || pushes_ < every * n_) return;
+        ++narrowings_;
+        const double width = dt_ * per_bucket / static_cast<double>(heap_.size());
+        for (const Node& nd : heap_) push_overflow(nd.id);
+        heap_.clear();
+        for (long long b = cur_ + 1; b < nb_; ++b) {
+            for (int i = head_[static_cast<std::size_t>(b)]; i >= 0;) {
+                const int nx = next_[static_cast<std::size_t>(i)];
+                push_overflow(i);
+                i = nx;
+            }
+            head_[static_cast<std::size_t>(b)] = -1;
+        }
+        rebuild(width);
+    }
     // A new window starting at the earliest pending time; only the overflow list (which then holds
-    // everything not in the heap, the heap being empty) is redistributed.
-    bool rebuild() {
+    // everything not in the heap, the heap being empty) is redistributed. Buckets are `width` wide if
+    // that is given (> 0), else sized from the mean look-ahead.
+    bool rebuild(double width = 0) {
         double tmin = std::numeric_limits<double>::infinity(), sum = 0;
         int finite = 0;
         for (int i : overflow_) {
@@ -236,7 +280,7 @@ private:
         // Mean look-ahead tau of a pending event: N/tau events per unit time, so a bucket of
         // per_bucket * tau / N holds about per_bucket events; the window spans a few tau.
         const double tau = finite > 0 ? sum / finite : 1.0;
-        dt_ = tau > 0 ? per_bucket * tau / std::max(finite, 1) : 1.0;
+        dt_ = width > 0 ? width : tau > 0 ? per_bucket * tau / std::max(finite, 1) : 1.0;
         if (!(dt_ > 0) || !std::isfinite(dt_)) dt_ = 1.0;
         nb_ = std::max(16, static_cast<int>(4.0 * std::max(finite, 1) / per_bucket));
         head_.assign(static_cast<std::size_t>(nb_), -1);
@@ -245,10 +289,13 @@ private:
         built_ = true;
         std::vector<int> pending;
         pending.swap(overflow_);
+        rebuilding_ = true;
         for (int i : pending) {
             hpos_[static_cast<std::size_t>(i)] = -1;
             link(i);
         }
+        rebuilding_ = false;
+        pushes_ = 0;
         return true;
     }
 
@@ -257,6 +304,7 @@ private:
         hpos_[static_cast<std::size_t>(nd.id)] = k;
     }
     void heap_push(int i) {
+        ++pushes_;
         loc_[static_cast<std::size_t>(i)] = heap_loc;
         heap_.push_back(Node{t_[static_cast<std::size_t>(i)], i});
         sift_up(static_cast<int>(heap_.size()) - 1);
@@ -305,6 +353,9 @@ private:
     long long cur_ = 0;
     double base_ = 0, dt_ = 1;
     bool built_ = false;
+    long long pushes_ = 0;     // onto the heap since the last rebuild ended
+    long long narrowings_ = 0;
+    bool rebuilding_ = false;
 };
 
 } // namespace granshock::md

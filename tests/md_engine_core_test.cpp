@@ -82,6 +82,71 @@ void queue_against_brute_force() {
 TEST(MdEngineQueue, HeapAgreesWithBruteForce) { queue_against_brute_force<HeapQueue>(); }
 TEST(MdEngineQueue, BucketQueueAgreesWithBruteForce) { queue_against_brute_force<BucketQueue>(); }
 
+// The window is sized from look-aheads spread over [0, 100); then every grain is re-predicted within
+// 0.1 of now and keeps being so (a layer striking the plate: the event rate rises a thousandfold), so
+// the current bucket fills up and the calendar narrows its buckets. The order must stay exact through
+// every narrowing, and each narrowing must bring the current bucket back to a few dozen events.
+TEST(MdEngineQueue, BucketQueueNarrowsItsBucketsWhenTheEventRateRises) {
+    BucketQueue q;
+    const int n = 2000;
+    q.init(n);
+    std::vector<double> t(n);
+    Rng rng(11);
+    auto set = [&](int i, double v) {
+        t[static_cast<std::size_t>(i)] = v;
+        q.update(i, v);
+    };
+    for (int i = 0; i < n; ++i) set(i, 100.0 * rng.uniform());
+    double now = q.top_time(); // builds the window
+    std::size_t widest = 0;
+    for (int i = 0; i < n; ++i) {
+        set(i, now + 0.1 * rng.uniform());
+        widest = std::max(widest, q.current_bucket_size());
+    }
+    const int steps = 100000;
+    long long narrowed = 0;
+    for (int step = 0; step < steps; ++step) {
+        const int i = q.top();
+        ASSERT_GE(q.top_time(), now);
+        now = q.top_time();
+        set(i, step % 100 == 0 ? now + 100.0 * rng.uniform() : now + 0.1 * rng.uniform());
+        widest = std::max(widest, q.current_bucket_size());
+        if (q.narrowings() > narrowed) { // just narrowed: the current bucket holds a few events
+            narrowed = q.narrowings();
+            EXPECT_LE(q.current_bucket_size(), 64u) << "step " << step;
+        }
+        if (step % 97 == 0) { // a brute-force check now and then
+            int best = 0;
+            for (int k = 1; k < n; ++k)
+                if (t[static_cast<std::size_t>(k)] < t[static_cast<std::size_t>(best)]) best = k;
+            ASSERT_EQ(q.top(), best) << "step " << step;
+            ASSERT_EQ(q.top_time(), t[static_cast<std::size_t>(best)]);
+        }
+    }
+    EXPECT_GT(widest, 64u); // the strike did overfill the current bucket
+    EXPECT_GE(q.narrowings(), 1);
+    EXPECT_LE(q.narrowings(), (steps + 2 * n) / (8 * n) + 1); // at most one per 8 n pushes onto the heap (each is O(n))
+}
+
+// Events at one instant cannot be spread by narrower buckets: 400 events re-scheduled at zero delay
+// stay in the heap whatever the width, so the narrowings stay at one per 8 n pushes onto the heap (each
+// is an O(n) rebuild), and ties at the instant still go by index.
+TEST(MdEngineQueue, BucketQueueNarrowsRarelyWhenEventsCoincide) {
+    BucketQueue q;
+    const int n = 500, at_once = 400;
+    q.init(n);
+    for (int i = 0; i < n; ++i) q.update(i, i < at_once ? 1.0 : 2.0 + i);
+    const int steps = 50 * n;
+    for (int step = 0; step < steps; ++step) {
+        const int i = q.top();
+        ASSERT_EQ(q.top_time(), 1.0) << "step " << step;
+        ASSERT_EQ(i, 0) << "step " << step; // ties go by index: the smallest at the instant comes first
+        q.update(i, 1.0);                     // zero delay: the same instant again
+    }
+    EXPECT_GE(q.narrowings(), 1);
+    EXPECT_LE(q.narrowings(), steps / (8 * n) + 1);
+}
+
 TEST(MdEngineRng, PortableAndUniform) {
     Rng a(2004), b(2004), c(2005);
     bool differs = false;

@@ -69,9 +69,10 @@ inline double exit_time(double x, double v, double wall) {
 template <bool F>
 Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
     cfg_.validate();
-    // The pair screen reads the records as r.x, r.y, r.z, t, v.x, v.y, v.z, 8 doubles apart.
+    // The pair screen reads the records as r.x, r.y, r.z, t, v.x, v.y, v.z, next, 8 doubles apart.
     static_assert(sizeof(Particle) == 8 * sizeof(double) && offsetof(Particle, r) == 0 &&
-                  offsetof(Particle, t) == 3 * sizeof(double) && offsetof(Particle, v) == 4 * sizeof(double));
+                  offsetof(Particle, t) == 3 * sizeof(double) && offsetof(Particle, v) == 4 * sizeof(double) &&
+                  offsetof(Particle, next) == 7 * sizeof(double));
     n_ = cfg_.grains;
     g_ = cfg_.periodic_z ? 0.0 : cfg_.gravity;
     per_x_ = !cfg_.wall_x;
@@ -415,9 +416,9 @@ void Engine<F>::predict(int i) {
         const double r2m1 = norm2(dr) - 1.0;
         if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
         // A pair that j's own next event precedes is left to j (see the header: "Leave a pair to the
-        // partner whose event comes first"): first by the same lower bound, then by the exact root.
+        // partner whose event comes first"): the screen has already dropped those whose lower bound
+        // comes after j's event; here the exact root decides.
         const double tj = q.next - now;
-        if (r2m1 - 1e-14 >= -2.0 * b * tj * (1.0 + 1e-9)) continue;
         const double t = pair_time(dr, dv);
         if (t < best && !(tj < t)) {
             best = t;

@@ -20,7 +20,9 @@
 //   neighbours, min(E_i, E_j) <= t_ij" holds after every prediction. (E_j = t_ij up to round-off is
 //   the zero-delay case: the pair then collides at once when j is re-predicted.) Without it, i would
 //   schedule a collision that j's earlier event mostly invalidates: session 13 measured 60 % fewer
-//   stale events, 6 % fewer predictions and 40 % fewer exact roots.
+//   stale events, 6 % fewer predictions and 40 % fewer exact roots. The candidate screen applies it to
+//   the entry time's lower bound (md/pair_screen.hpp, with j's time from its record), the survivors'
+//   loop to the exact root.
 // - Round-off: an overlapping, approaching pair or plate contact collides at once (zero delay, counted);
 //   an overlapping receding one gets no event; particles are never moved to "fix" overlaps; event
 //   times never go backwards (checked on every event); the deepest overlap met at a collision is

@@ -25,7 +25,9 @@ inline bool keep_one(const ScreenInput& in, int j, int s) {
     const double b = dx * ux + dy * uy + dz * uz;
     const double v2 = ux * ux + uy * uy + uz * uz;
     const double r2m1 = dx * dx + dy * dy + dz * dz - 1.0;
-    return (b < 0) & (b * b * (1.0 + 1e-10) >= v2 * r2m1) & (r2m1 < -2.0 * b * in.best0) & (j != in.self);
+    const double tj = q[7] - in.now;
+    return (b < 0) & (b * b * (1.0 + 1e-10) >= v2 * r2m1) & (r2m1 < -2.0 * b * in.best0) &
+           (r2m1 - 1e-14 < -2.0 * b * tj * (1.0 + 1e-9)) & (j != in.self);
 }
 
 } // namespace
@@ -44,6 +46,7 @@ std::size_t pair_screen_sse2(const ScreenInput& in, int* out_j, int* out_s) {
     const __m128d vpx = _mm_set1_pd(in.vx), vpy = _mm_set1_pd(in.vy), vpz = _mm_set1_pd(in.vz);
     const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
     const __m128d slack = _mm_set1_pd(1.0 + 1e-10), m2 = _mm_set1_pd(-2.0), vb0 = _mm_set1_pd(in.best0);
+    const __m128d slackj = _mm_set1_pd(1.0 + 1e-9), margj = _mm_set1_pd(1e-14);
     for (; k + 2 <= in.n; k += 2) {
         const int j0 = cj[k], j1 = cj[k + 1];
         const int s0 = cs[k], s1 = cs[k + 1];
@@ -54,6 +57,7 @@ std::size_t pair_screen_sse2(const ScreenInput& in, int* out_j, int* out_s) {
         const __m128d rx = _mm_set_pd(q1[0], q0[0]), ry = _mm_set_pd(q1[1], q0[1]), rz = _mm_set_pd(q1[2], q0[2]),
                       qt = _mm_set_pd(q1[3], q0[3]);
         const __m128d vx = _mm_set_pd(q1[4], q0[4]), vy = _mm_set_pd(q1[5], q0[5]), vz = _mm_set_pd(q1[6], q0[6]);
+        const __m128d qn = _mm_set_pd(q1[7], q0[7]);
         const __m128d ix = _mm_set_pd(r1[0], r0[0]), iy = _mm_set_pd(r1[1], r0[1]), iz = _mm_set_pd(r1[2], r0[2]);
         const __m128d dt = _mm_sub_pd(vnow, qt);
         const __m128d dx = _mm_sub_pd(ix, _mm_add_pd(rx, _mm_mul_pd(vx, dt)));
@@ -63,9 +67,11 @@ std::size_t pair_screen_sse2(const ScreenInput& in, int* out_j, int* out_s) {
         const __m128d b = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, ux), _mm_mul_pd(dy, uy)), _mm_mul_pd(dz, uz));
         const __m128d v2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ux, ux), _mm_mul_pd(uy, uy)), _mm_mul_pd(uz, uz));
         const __m128d r2m1 = _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz)), one);
-        const __m128d keepv =
+        const __m128d limj = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(m2, b), _mm_sub_pd(qn, vnow)), slackj);
+        const __m128d keepv = _mm_and_pd(
             _mm_and_pd(_mm_and_pd(_mm_cmplt_pd(b, zero), _mm_cmpge_pd(_mm_mul_pd(_mm_mul_pd(b, b), slack), _mm_mul_pd(v2, r2m1))),
-                       _mm_cmplt_pd(r2m1, _mm_mul_pd(_mm_mul_pd(m2, b), vb0)));
+                       _mm_cmplt_pd(r2m1, _mm_mul_pd(_mm_mul_pd(m2, b), vb0))),
+            _mm_cmplt_pd(_mm_sub_pd(r2m1, margj), limj));
         const int mask = _mm_movemask_pd(keepv);
         out_j[ns] = j0;
         out_s[ns] = s0;
@@ -101,6 +107,8 @@ namespace {
     const auto bb = W##_mul_pd(W##_mul_pd(b, b), slack);                                                                      \
     const auto vr = W##_mul_pd(v2, r2m1);                                                                                    \
     const auto lim = W##_mul_pd(W##_mul_pd(m2, b), vb0);                                                                     \
+    const auto r2m1j = W##_sub_pd(r2m1, margj);                                                                              \
+    const auto limj = W##_mul_pd(W##_mul_pd(W##_mul_pd(m2, b), W##_sub_pd(qn, vnow)), slackj);                               \
     keep_expr
 
 // Four candidates per AVX2 register. Each record is read as two 32-byte loads (r, t | v, next
@@ -117,6 +125,7 @@ std::size_t pair_screen_avx2(const ScreenInput& in, int* out_j, int* out_s) {
     const __m256d vpx = _mm256_set1_pd(in.vx), vpy = _mm256_set1_pd(in.vy), vpz = _mm256_set1_pd(in.vz);
     const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
     const __m256d slack = _mm256_set1_pd(1.0 + 1e-10), m2 = _mm256_set1_pd(-2.0), vb0 = _mm256_set1_pd(in.best0);
+    const __m256d slackj = _mm256_set1_pd(1.0 + 1e-9), margj = _mm256_set1_pd(1e-14);
     const __m256d r1x = _mm256_set1_pd(R[0]), r1y = _mm256_set1_pd(R[1]), r1z = _mm256_set1_pd(R[2]);
     for (std::size_t k = 0; k < in.n; k += 4) { // the arrays are padded with i past n, which is never kept
         const double* q0 = P + static_cast<std::size_t>(cj[k]) * 8;
@@ -134,7 +143,7 @@ std::size_t pair_screen_avx2(const ScreenInput& in, int* out_j, int* out_s) {
         const __m256d rx = _mm256_permute2f128_pd(a01l, a23l, 0x20), rz = _mm256_permute2f128_pd(a01l, a23l, 0x31);
         const __m256d ry = _mm256_permute2f128_pd(a01h, a23h, 0x20), qt = _mm256_permute2f128_pd(a01h, a23h, 0x31);
         const __m256d vx = _mm256_permute2f128_pd(c01l, c23l, 0x20), vz = _mm256_permute2f128_pd(c01l, c23l, 0x31);
-        const __m256d vy = _mm256_permute2f128_pd(c01h, c23h, 0x20);
+        const __m256d vy = _mm256_permute2f128_pd(c01h, c23h, 0x20), qn = _mm256_permute2f128_pd(c01h, c23h, 0x31);
         __m256d ix = r1x, iy = r1y, iz = r1z;
         if (!in.one_image) {
             const __m128i s = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cs + k));
@@ -144,8 +153,10 @@ std::size_t pair_screen_avx2(const ScreenInput& in, int* out_j, int* out_s) {
             iz = _mm256_i32gather_pd(R + 2, s3, 8);
         }
         GRANSHOCK_SCREEN_BODY(_mm256, rx, ry, rz, qt, vx, vy, vz, ix, iy, iz, ;)
-        const __m256d keepv = _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ), _mm256_cmp_pd(bb, vr, _CMP_GE_OQ)),
-                                            _mm256_cmp_pd(r2m1, lim, _CMP_LT_OQ));
+        const __m256d keepv = _mm256_and_pd(
+            _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(b, zero, _CMP_LT_OQ), _mm256_cmp_pd(bb, vr, _CMP_GE_OQ)),
+                          _mm256_cmp_pd(r2m1, lim, _CMP_LT_OQ)),
+            _mm256_cmp_pd(r2m1j, limj, _CMP_LT_OQ));
         const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cj + k));
         const __m128i self = _mm_cmpeq_epi32(j, _mm_set1_epi32(in.self));
         int mask = _mm256_movemask_pd(keepv) & ~_mm_movemask_ps(_mm_castsi128_ps(self));
@@ -173,6 +184,7 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
     const __m512d vpx = _mm512_set1_pd(in.vx), vpy = _mm512_set1_pd(in.vy), vpz = _mm512_set1_pd(in.vz);
     const __m512d one = _mm512_set1_pd(1.0), zero = _mm512_setzero_pd();
     const __m512d slack = _mm512_set1_pd(1.0 + 1e-10), m2 = _mm512_set1_pd(-2.0), vb0 = _mm512_set1_pd(in.best0);
+    const __m512d slackj = _mm512_set1_pd(1.0 + 1e-9), margj = _mm512_set1_pd(1e-14);
     const __m512d r1x = _mm512_set1_pd(R[0]), r1y = _mm512_set1_pd(R[1]), r1z = _mm512_set1_pd(R[2]);
     const __m512i self = _mm512_set1_epi32(in.self);
     // With periodic images, the eight reference points (one per image) as one register per axis: a
@@ -208,7 +220,7 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
         const __m512d rx = _mm512_shuffle_f64x2(u0, u4, 0x88), vx = _mm512_shuffle_f64x2(u0, u4, 0xDD);
         const __m512d rz = _mm512_shuffle_f64x2(u1, u5, 0x88), vz = _mm512_shuffle_f64x2(u1, u5, 0xDD);
         const __m512d ry = _mm512_shuffle_f64x2(u2, u6, 0x88), vy = _mm512_shuffle_f64x2(u2, u6, 0xDD);
-        const __m512d qt = _mm512_shuffle_f64x2(u3, u7, 0x88);
+        const __m512d qt = _mm512_shuffle_f64x2(u3, u7, 0x88), qn = _mm512_shuffle_f64x2(u3, u7, 0xDD);
         const __m512i s = _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(cs + k)));
         __m512d ix = r1x, iy = r1y, iz = r1z;
         if (!in.one_image) { // the candidates' images select their reference points from the registers
@@ -221,6 +233,7 @@ std::size_t pair_screen_avx512(const ScreenInput& in, int* out_j, int* out_s) {
         __mmask8 keep = _mm512_cmp_pd_mask(b, zero, _CMP_LT_OQ);
         keep = _mm512_mask_cmp_pd_mask(keep, bb, vr, _CMP_GE_OQ);
         keep = _mm512_mask_cmp_pd_mask(keep, r2m1, lim, _CMP_LT_OQ);
+        keep = _mm512_mask_cmp_pd_mask(keep, r2m1j, limj, _CMP_LT_OQ);
         const __m512i j = _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c)));
         const __mmask16 kj = _mm512_mask_cmpneq_epi32_mask(static_cast<__mmask16>(keep), j, self);
         _mm512_mask_compressstoreu_epi32(out_j + ns, kj, j);

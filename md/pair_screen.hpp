@@ -8,6 +8,9 @@
 // r2m1 = |dr|^2 - 1:
 //     b < 0  (approaching),  b^2 (1 + 1e-10) >= |dv|^2 r2m1  (not missing, with slack for round-off),
 //     r2m1 < -2 b best0  (the entry time, at least r2m1 / (-2 b) by convexity, can beat best0),
+//     r2m1 - 1e-14 < -2 b (next_j - now) (1 + 1e-9)  (nor is it after j's own scheduled event next_j,
+//         record field 7: such a pair is left to j, see md/engine.hpp; the margins make the skip
+//         safe against rounding, as the engine's own lower-bound skips),
 //     j != i.
 // Every implementation performs exactly these IEEE operations in exactly this order (no fused
 // multiply-add: products and sums are rounded separately), lane by lane, so all of them keep bitwise
@@ -24,7 +27,8 @@ namespace granshock::md {
 constexpr int max_images = 8;
 
 // What the screen reads. Particle records are `stride` doubles apart and hold, from `rec`:
-// r.x, r.y, r.z, t, v.x, v.y, v.z (the engine's 64-byte Particle, stride 8).
+// r.x, r.y, r.z, t, v.x, v.y, v.z, next (the engine's 64-byte Particle, stride 8; next is the time of
+// the particle's scheduled event).
 struct ScreenInput {
     const double* rec = nullptr;
     const int* cand = nullptr;       // candidate indices; the arrays must have 16 readable entries

@@ -46,7 +46,9 @@ bool reference_keep(const double* q, const double* ri, const ScreenInput& in, in
     const double b = dx * ux + dy * uy + dz * uz;
     const double v2 = ux * ux + uy * uy + uz * uz;
     const double r2m1 = dx * dx + dy * dy + dz * dz - 1.0;
-    return b < 0 && b * b * (1.0 + 1e-10) >= v2 * r2m1 && r2m1 < -2.0 * b * in.best0 && j != in.self;
+    const double next_j = q[7]; // j's own scheduled event: a pair that comes after it is left to j
+    return b < 0 && b * b * (1.0 + 1e-10) >= v2 * r2m1 && r2m1 < -2.0 * b * in.best0 &&
+           r2m1 - 1e-14 < -2.0 * b * (next_j - in.now) * (1.0 + 1e-9) && j != in.self;
 }
 
 double uniform(Rng& rng, double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
@@ -58,6 +60,7 @@ TEST(MdPairScreen, EveryIsaKeepsExactlyTheReferenceSetInOrder) {
     Rng rng(12345);
     const int np = 300;
     std::vector<double> rec(static_cast<std::size_t>(np) * 8);
+    int left_to_partner = 0; // candidates only the partner-event test drops
     for (int trial = 0; trial < 400; ++trial) {
         // Records around a sphere at the origin: positions within 3 diameters, some exactly at
         // contact, velocities of either sign, own times before now; a few NaN records.
@@ -69,7 +72,9 @@ TEST(MdPairScreen, EveryIsaKeepsExactlyTheReferenceSetInOrder) {
             }
             q[3] = uniform(rng, 0.0, 1.0);
             for (int k = 4; k < 7; ++k) q[k] = uniform(rng, -2.0, 2.0);
-            q[7] = 0;
+            // The scheduled event (now = 1): none (+inf), at now itself, or soon, on the scale of the
+            // contact times, so that the partner-event test keeps some candidates and drops others.
+            q[7] = j % 5 == 0 ? std::numeric_limits<double>::infinity() : j % 23 == 1 ? 1.0 : 1.0 + uniform(rng, 0.0, 0.4);
             if (j % 97 == 5) q[4] = std::numeric_limits<double>::quiet_NaN();
         }
         ScreenInput in;
@@ -98,9 +103,15 @@ TEST(MdPairScreen, EveryIsaKeepsExactlyTheReferenceSetInOrder) {
         std::vector<int> want_j, want_s;
         for (int k = 0; k < n; ++k) {
             const int j = cand[static_cast<std::size_t>(k)], s = image[static_cast<std::size_t>(k)];
-            if (reference_keep(&rec[static_cast<std::size_t>(j) * 8], ref + 3 * s, in, j)) {
+            double* q = &rec[static_cast<std::size_t>(j) * 8];
+            if (reference_keep(q, ref + 3 * s, in, j)) {
                 want_j.push_back(j);
                 want_s.push_back(s);
+            } else {
+                const double next_j = q[7];
+                q[7] = std::numeric_limits<double>::infinity();
+                left_to_partner += reference_keep(q, ref + 3 * s, in, j);
+                q[7] = next_j;
             }
         }
         for (ScreenIsa isa : available()) {
@@ -114,6 +125,7 @@ TEST(MdPairScreen, EveryIsaKeepsExactlyTheReferenceSetInOrder) {
             }
         }
     }
+    EXPECT_GT(left_to_partner, 50); // the partner-event test is exercised
 }
 
 namespace {

@@ -106,7 +106,7 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
     prev_.assign(static_cast<std::size_t>(n_), -1);
     if constexpr (F) spin_.assign(static_cast<std::size_t>(n_), Vec3{});
     if (cfg_.tc > 0) t_last_.assign(static_cast<std::size_t>(n_), -inf);
-    queue_.init(n_);
+    clear_schedule();
     grow_scratch(0); // the screen's scratch always has room for the padding
 }
 
@@ -137,6 +137,14 @@ void Engine<F>::cell_insert(int i, int c) {
     prev_[static_cast<std::size_t>(i)] = -1;
     if (h >= 0) prev_[static_cast<std::size_t>(h)] = i;
     head_[static_cast<std::size_t>(c)] = i;
+}
+
+// The calendar's times and the records' copies (`next`) agree at every point: both empty here, both set
+// by predict(), both shifted by rebase().
+template <bool F>
+void Engine<F>::clear_schedule() {
+    queue_.init(n_);
+    for (auto& p : part_) p.next = inf;
 }
 
 template <bool F>
@@ -178,7 +186,6 @@ void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v
         p.r = r[static_cast<std::size_t>(i)];
         p.v = v[static_cast<std::size_t>(i)];
         p.t = t0;
-        p.next = inf;
         count_[static_cast<std::size_t>(i)] = 0;
         const Vec3& x = p.r;
         if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) || !std::isfinite(p.v.x) ||
@@ -199,7 +206,7 @@ void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v
     if (cfg_.tc > 0) std::fill(t_last_.begin(), t_last_.end(), -inf);
     const double d = deepest_overlap_now(t0);
     if (d > cfg_.max_overlap) bad("spheres overlap by " + fmt_double(d));
-    queue_.init(n_);
+    clear_schedule();
     for (int i = 0; i < n_; ++i) predict(i);
 }
 
@@ -931,11 +938,10 @@ void Engine<F>::reorder() {
     for (int k = n_ - 1; k >= 0; --k) {
         cell_insert(k, ncell[static_cast<std::size_t>(k)]);
         count_[static_cast<std::size_t>(k)] = 0; // all predictions are renewed below
-        part_[static_cast<std::size_t>(k)].next = inf;
         nev[static_cast<std::size_t>(k)].type = EventType::none;
         ev_[static_cast<std::size_t>(k)] = nev[static_cast<std::size_t>(k)];
     }
-    queue_.init(n_);
+    clear_schedule();
     for (int i = 0; i < n_; ++i) predict(i);
 }
 
@@ -1016,7 +1022,6 @@ void Engine<F>::load_state(ByteReader& r) {
         r.get(p.v.x, what); r.get(p.v.y, what); r.get(p.v.z, what);
         const int cell = r.get<std::int32_t>(what);
         count_[static_cast<std::size_t>(i)] = r.get<std::uint32_t>(what);
-        p.next = inf;
         e.partner = r.get<std::int32_t>(what);
         e.partner_count = r.get<std::uint32_t>(what);
         const auto type = r.get<std::uint8_t>(what);
@@ -1033,7 +1038,7 @@ void Engine<F>::load_state(ByteReader& r) {
         cell_insert(i, cell);
     }
     const Counters saved = load_counters(r);
-    queue_.init(n_);
+    clear_schedule();
     for (int i = 0; i < n_; ++i) predict(i);
     // Rebuilding the calendar is not part of the run's history (predict counts zero-delay events).
     ctr_ = saved;

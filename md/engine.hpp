@@ -194,6 +194,7 @@ private:
     [[noreturn]] void fail(const std::string& what) const;
     int cell_of(const Vec3& r) const;
     void cell_insert(int i, int c);
+    void clear_schedule(); // an empty calendar and every particle's `next` at +inf, before predicting all
     void cell_remove(int i);
     void grow_scratch(std::size_t used); // room for `used` candidates and more, plus the padding
     double plate_z(double t) const;

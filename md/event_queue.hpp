@@ -143,13 +143,7 @@ public:
     // shifted and unshifted times).
     void shift(double dt) {
         for (auto& t : t_) t -= dt;
-        heap_.clear();
-        overflow_.clear();
-        for (int i = 0; i < n_; ++i) {
-            hpos_[static_cast<std::size_t>(i)] = -1;
-            push_overflow(i);
-        }
-        std::fill(head_.begin(), head_.end(), -1);
+        all_to_overflow();
         built_ = false;
     }
     double bytes_per_particle() const {
@@ -172,6 +166,16 @@ private:
     static constexpr long long every = 8;
     static bool less(const Node& a, const Node& b) { return a.t < b.t || (a.t == b.t && a.id < b.id); }
 
+    // Every event back to the overflow list, the heap and the buckets empty (a rebuild follows).
+    void all_to_overflow() {
+        heap_.clear();
+        overflow_.clear();
+        for (int i = 0; i < n_; ++i) {
+            hpos_[static_cast<std::size_t>(i)] = -1;
+            push_overflow(i);
+        }
+        std::fill(head_.begin(), head_.end(), -1);
+    }
     void push_overflow(int i) {
         loc_[static_cast<std::size_t>(i)] = overflow_loc;
         hpos_[static_cast<std::size_t>(i)] = static_cast<int>(overflow_.size()); // index in overflow_
@@ -250,16 +254,7 @@ private:
         if (rebuilding_ || pushes_ < every * n_) return;
         ++narrowings_;
         const double width = dt_ * per_bucket / static_cast<double>(heap_.size());
-        for (const Node& nd : heap_) push_overflow(nd.id);
-        heap_.clear();
-        for (long long b = cur_ + 1; b < nb_; ++b) {
-            for (int i = head_[static_cast<std::size_t>(b)]; i >= 0;) {
-                const int nx = next_[static_cast<std::size_t>(i)];
-                push_overflow(i);
-                i = nx;
-            }
-            head_[static_cast<std::size_t>(b)] = -1;
-        }
+        all_to_overflow();
         rebuild(width);
     }
     // A new window starting at the earliest pending time; only the overflow list (which then holds

@@ -775,15 +775,18 @@ double Engine<F>::rotational_energy(double t) const {
 }
 
 template <bool F>
-double Engine<F>::total_energy(double t) const {
-    CompensatedSum s;
+EnergyReading Engine<F>::energy(double t) const {
+    CompensatedSum total, magnitude;
     for (int i = 0; i < n_; ++i) {
         const State st = state_at(i, t);
-        s.add(0.5 * norm2(st.v));
-        s.add(g_ * st.r.z);
-        if constexpr (F) s.add(0.5 * 0.25 * K_inertia * norm2(st.w));
+        double kinetic = 0.5 * norm2(st.v);
+        if constexpr (F) kinetic += 0.5 * 0.25 * K_inertia * norm2(st.w);
+        const double potential = g_ * st.r.z;
+        total.add(kinetic);
+        total.add(potential);
+        magnitude.add(kinetic + std::abs(potential));
     }
-    return s.value();
+    return {total.value(), magnitude.value()};
 }
 
 template <bool F>

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "md/collision.hpp"
+#include "md/energy_balance.hpp"
 #include "md/engine_config.hpp"
 #include "md/event_queue.hpp"
 #include "md/pair_screen.hpp"
@@ -145,8 +146,10 @@ public:
         for (int i = 0; i < n_; ++i) f(i, state_at(i, t));
     }
 
-    // Total energy at time t: translational + rotational kinetic + potential (g z).
-    double total_energy(double t) const;
+    // Total energy at time t: translational + rotational kinetic + potential (g z), with the size of
+    // the terms it is summed from (md/energy_balance.hpp).
+    EnergyReading energy(double t) const;
+    double total_energy(double t) const { return energy(t).total; }
     double kinetic_energy(double t) const;
     double rotational_energy(double t) const;
     Vec3 momentum(double t) const;

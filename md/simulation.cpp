@@ -98,7 +98,7 @@ public:
         // This also re-predicts every event, which is what makes a checkpoint here exact.
         eng_.reorder();
         eng_.set_impulse_sink(averaging ? smp_.impulse_sink(block) : nullptr);
-        const double e0 = eng_.total_energy(0.0);
+        const EnergyReading e0 = eng_.energy(0.0);
         const Counters k0 = eng_.counters();
         const long long ev0 = k0.events;
         for (int k = 0; k < P_; ++k) {
@@ -110,13 +110,11 @@ public:
         eng_.run_until(T_, budget_ - (eng_.counters().events - ev0));
         if (cfg_.check) eng_.check_all(T_);
         // Energy balance over the cycle: E(T) - E(0) = plate work - dissipation, to round-off.
-        const double e1 = eng_.total_energy(T_);
         const Counters& k1 = eng_.counters();
         const double work = k1.plate_work.value() - k0.plate_work.value();
         const double diss = (k1.dissipated_gg.value() - k0.dissipated_gg.value()) +
                             (k1.dissipated_gw.value() - k0.dissipated_gw.value());
-        const double scale = std::abs(work) + std::abs(diss) + 1e-300;
-        worst_residual_ = std::max(worst_residual_, std::abs((e1 - e0) - (work - diss)) / scale);
+        worst_residual_ = std::max(worst_residual_, energy_balance_residual(e0, eng_.energy(T_), work, diss));
         if (averaging) smp_.end_cycle(block);
         eng_.set_impulse_sink(nullptr);
         eng_.rebase(T_);

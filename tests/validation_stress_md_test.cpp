@@ -64,6 +64,16 @@ TEST(MdStress, ExtremesPassWithTheSafetyNet) {
     EXPECT_GT(rs[2].collisions_per_grain_per_cycle, rs[0].collisions_per_grain_per_cycle);
 }
 
+TEST(MdStress, ALayerThatFliesAWholeCycleClosesItsBalance) {
+    // The sweep's most extreme case: at Gamma = 8, f* = 0.15 the layer is thrown ~460 sigma up and
+    // spends the second cycle in flight (plate work 0, dissipation 1e-3 against an energy of 1.8e5).
+    // Judged against the work alone its round-off read 1.1e-8 (md/energy_balance.hpp); it must pass.
+    const auto rs = gv::stress_md(small({"gamma=8,fstar=0.15,e0=0.3,mu=1,beta0=1"}, 1e-4));
+    ASSERT_EQ(rs.size(), 1u);
+    expect_passing(rs[0]);
+    EXPECT_GT(rs[0].tc_firings, 0.0);
+}
+
 TEST(MdStress, SmoothAndBaseRunWithoutTheSafetyNet) {
     const auto rs = gv::stress_md(small({"mu=0", "base"}, 0.0));
     ASSERT_EQ(rs.size(), 2u);

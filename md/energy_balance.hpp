@@ -7,7 +7,7 @@
 // velocity again; so E itself, and hence E(T) - E(0), is known only to about 1e-16 times the size of
 // those terms, M = sum_i (0.5 v_i^2 + g |z_i| + rotation). Dividing the residual by |W| + |D| alone
 // turns that floor into an arbitrary number whenever a cycle does little work: at Gamma = 8, f* = 0.15
-// the layer of 400 grains is thrown ~460 sigma up and spends a whole cycle in flight, W = 0 and
+// a layer of 400 grains is thrown hundreds of sigma up and spends a whole cycle in flight, W = 0 and
 // D = 1.7e-3 (a few collisions inside the flying cloud), while E = 1.8e5 is read to ~2e-11. The
 // residual, 3.6e-12, divided by D read 2.2e-9 and "failed" a balance that had closed to 2e-17 of the
 // energy on the books (session 14 traced it term by term: the plate's, the pairs' and the free

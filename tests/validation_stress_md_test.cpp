@@ -65,7 +65,7 @@ TEST(MdStress, ExtremesPassWithTheSafetyNet) {
 }
 
 TEST(MdStress, ALayerThatFliesAWholeCycleClosesItsBalance) {
-    // The sweep's most extreme case: at Gamma = 8, f* = 0.15 the layer is thrown ~460 sigma up and
+    // The sweep's most extreme case: at Gamma = 8, f* = 0.15 the layer is thrown hundreds of sigma up and
     // spends the second cycle in flight (plate work 0, dissipation 1e-3 against an energy of 1.8e5).
     // Judged against the work alone its round-off read 1.1e-8 (md/energy_balance.hpp); it must pass.
     const auto rs = gv::stress_md(small({"gamma=8,fstar=0.15,e0=0.3,mu=1,beta0=1"}, 1e-4));

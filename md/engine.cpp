@@ -57,6 +57,17 @@ int cells_along(double L, bool periodic) {
     return std::max(n, 1);
 }
 
+// How far past a face a particle goes before it changes cell. Two spheres in contact are 1 apart, so
+// while the cells are wider than that by twice the margin, a sphere still booked in its old cell can
+// only touch spheres of the 27 neighbouring cells. Cells are already wider than 1 wherever the side
+// is not a multiple of min_cell (20 / 19 = 1.053 in the default scenes, 1.044 in the cube of 4,000),
+// and the margin makes that slack useful: a grain rattling in its cage across a face no longer
+// changes cell at every pass. 0.45 leaves 10 % of the slack as a guard far above round-off.
+// (Session 14, 3 rounds alternated: cell crossings -4 % on the frictionless scene; rates +2.1 % cube,
+// +1.4 % frictionless, +0.8 % frictional. Wider cells to get more margin cost more candidates than
+// they saved: the cube fell 4 %.)
+double cell_margin(double width) { return 0.45 * std::max(0.0, width - 1.0); }
+
 // Time for a linear coordinate x (speed v) to reach `wall` when moving towards it: never negative,
 // so a particle found a hair past its boundary by round-off leaves at once instead of never.
 inline double exit_time(double x, double v, double wall) {
@@ -89,6 +100,9 @@ Engine<F>::Engine(const EngineConfig& cfg) : cfg_(cfg) {
         cz_ = min_cell;
         nz_ = std::max(2, static_cast<int>(std::ceil(cfg_.grid_height / cz_)));
     }
+    hx_ = cell_margin(cx_);
+    hy_ = cell_margin(cy_);
+    hz_ = cell_margin(cz_);
     const long long ncell = static_cast<long long>(nx_) * ny_ * nz_;
     if (ncell > 400000000LL) throw std::invalid_argument("md engine: the cell grid would need " + std::to_string(ncell) + " cells");
     head_.assign(static_cast<std::size_t>(ncell), -1);
@@ -249,35 +263,35 @@ void Engine<F>::predict(int i) {
     // x: a cell face, or the sidewall at x = 0.5 / lx - 0.5 from an edge cell.
     if (p.v.x > 0) {
         if (!per_x_ && ix == nx_ - 1) take(exit_time(p.r.x, p.v.x, cfg_.lx - 0.5), EventType::wall_xhi);
-        else take(exit_time(p.r.x, p.v.x, (ix + 1) * cx_), EventType::cross_xhi);
+        else take(exit_time(p.r.x, p.v.x, (ix + 1) * cx_ + hx_), EventType::cross_xhi);
     } else if (p.v.x < 0) {
         if (!per_x_ && ix == 0) take(exit_time(p.r.x, p.v.x, 0.5), EventType::wall_xlo);
-        else take(exit_time(p.r.x, p.v.x, ix * cx_), EventType::cross_xlo);
+        else take(exit_time(p.r.x, p.v.x, ix * cx_ - hx_), EventType::cross_xlo);
     }
     if (p.v.y > 0) {
         if (!per_y_ && iy == ny_ - 1) take(exit_time(p.r.y, p.v.y, cfg_.ly - 0.5), EventType::wall_yhi);
-        else take(exit_time(p.r.y, p.v.y, (iy + 1) * cy_), EventType::cross_yhi);
+        else take(exit_time(p.r.y, p.v.y, (iy + 1) * cy_ + hy_), EventType::cross_yhi);
     } else if (p.v.y < 0) {
         if (!per_y_ && iy == 0) take(exit_time(p.r.y, p.v.y, 0.5), EventType::wall_ylo);
-        else take(exit_time(p.r.y, p.v.y, iy * cy_), EventType::cross_ylo);
+        else take(exit_time(p.r.y, p.v.y, iy * cy_ - hy_), EventType::cross_ylo);
     }
     // z: linear in the cube; a parabola under gravity (the top layer is open upwards, the bottom
     // layer has the plate below it).
     if (per_z_) {
-        if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (iz + 1) * cz_), EventType::cross_zhi);
-        else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, iz * cz_), EventType::cross_zlo);
+        if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (iz + 1) * cz_ + hz_), EventType::cross_zhi);
+        else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, iz * cz_ - hz_), EventType::cross_zlo);
     } else {
         // A grain that reaches the upper face first needs no time for the lower one: it must pass its
         // apex and fall back through its own height to get there, which takes more than twice as long
         // (far beyond round-off), so that time could never be taken.
         double up = inf;
         if (iz < nz_ - 1 && p.v.z > 0) {
-            const double level = (iz + 1) * cz_;
+            const double level = (iz + 1) * cz_ + hz_;
             up = p.r.z >= level ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, true);
             take(up, EventType::cross_zhi);
         }
         if (iz > 0 && !(up < inf)) {
-            const double level = iz * cz_;
+            const double level = iz * cz_ - hz_;
             take((p.r.z <= level && p.v.z <= 0) ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, false), EventType::cross_zlo);
         }
     }
@@ -851,11 +865,11 @@ void Engine<F>::check_particle(int i) const {
         fail("check: sphere " + std::to_string(i) + " is through a sidewall");
     // The particle's bookkept cell must match its position up to round-off.
     const double tol = 1e-9;
-    auto in_cell = [&](double x, double cs, int k, int n, bool open_top) {
-        return x >= k * cs - tol && (open_top && k == n - 1 ? true : x <= (k + 1) * cs + tol);
+    auto in_cell = [&](double x, double cs, double h, int k, int n, bool open_top) {
+        return x >= k * cs - h - tol && (open_top && k == n - 1 ? true : x <= (k + 1) * cs + h + tol);
     };
-    if (!in_cell(si.r.x, cx_, ix, nx_, false) || !in_cell(si.r.y, cy_, iy, ny_, false) ||
-        !in_cell(si.r.z, cz_, iz, nz_, !per_z_))
+    if (!in_cell(si.r.x, cx_, hx_, ix, nx_, false) || !in_cell(si.r.y, cy_, hy_, iy, ny_, false) ||
+        !in_cell(si.r.z, cz_, hz_, iz, nz_, !per_z_))
         fail("check: sphere " + std::to_string(i) + " has left its cell without a crossing event");
 }
 

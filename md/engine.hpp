@@ -8,7 +8,9 @@
 // - Lazy streaming: a particle's position, velocity and own time t_i are touched only by its own
 //   events; everyone else evaluates r_i(t) = r_i + v_i (t - t_i) - g (t - t_i)^2 / 2 z-hat on demand.
 // - Cell grid with cells of at least one diameter: a pair can touch only from neighbouring cells,
-//   and leaving a cell is itself an event (linear in x, y; a quadratic in z under gravity).
+//   and leaving a cell is itself an event (linear in x, y; a quadratic in z under gravity). A particle
+//   changes cell only a margin past the face, 0.45 of the cell's excess width over 1: a pair still
+//   cannot touch across a cell, and a grain rattling across a face does not change cell each pass.
 // - One scheduled event per particle (the earliest of its candidates). A pair event stores the
 //   partner's collision counter at prediction time; if the partner has collided since, the event is
 //   stale and only the popped particle is re-predicted.
@@ -211,6 +213,7 @@ private:
     double g_ = 0;
     int nx_ = 0, ny_ = 0, nz_ = 0;
     double cx_ = 0, cy_ = 0, cz_ = 0;
+    double hx_ = 0, hy_ = 0, hz_ = 0; // cell margins: a particle changes cell this far past a face
     bool per_x_ = true, per_y_ = true, per_z_ = false;
     double now_ = 0;
     long long same_time_run_ = 0;

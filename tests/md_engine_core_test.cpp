@@ -205,6 +205,47 @@ TEST(MdEngineCube, CheckingModeRunsCleanAndCountsEvents) {
     EXPECT_NO_THROW(e.check_all(e.now()));
 }
 
+TEST(MdEngineCube, ParticlesChangeCellPastAMarginAndNoContactIsMissed) {
+    // 500 spheres at nu = 0.45: L = 8.35, 8 cells of 1.044 per side, so a sphere changes cell 0.0196
+    // past a face (md/engine.cpp, cell_margin). Contacts must still be found from the 27 neighbouring
+    // cells: an all-pairs sweep now and then finds no overlap, and every position stays within the
+    // margin of the box, while some spheres are seen inside the margin beyond a periodic face.
+    EngineConfig c = EngineConfig::cube(500, 0.45, 5);
+    c.check = true; // every event: no overlap with the neighbours, each sphere within its cell and margin
+    Rng rng(5);
+    const InitialState s = cube_lattice(c, rng, 1.0);
+    Engine<false> e(c);
+    e.set_state(s.r, s.v);
+    const double L = c.lx, w = L / 8, h = 0.45 * (w - 1);
+    ASSERT_GT(h, 0.019);
+    int in_margin = 0;
+    double deepest = 0;
+    for (int round = 0; round < 40; ++round) {
+        EXPECT_EQ(e.run_events(5000), 5000);
+        const double t = e.now();
+        std::vector<Vec3> r(500);
+        for (int i = 0; i < 500; ++i) {
+            r[static_cast<std::size_t>(i)] = e.state_at(i, t).r;
+            for (double x : {r[static_cast<std::size_t>(i)].x, r[static_cast<std::size_t>(i)].y, r[static_cast<std::size_t>(i)].z}) {
+                EXPECT_GE(x, -h - 1e-12);
+                EXPECT_LE(x, L + h + 1e-12);
+                in_margin += x < 0 || x >= L;
+            }
+        }
+        for (int i = 0; i < 500; ++i)
+            for (int j = i + 1; j < 500; ++j) {
+                Vec3 d = r[static_cast<std::size_t>(i)] - r[static_cast<std::size_t>(j)];
+                d.x -= L * std::round(d.x / L);
+                d.y -= L * std::round(d.y / L);
+                d.z -= L * std::round(d.z / L);
+                deepest = std::max(deepest, 1.0 - norm(d));
+            }
+    }
+    EXPECT_LT(deepest, 1e-10);
+    EXPECT_GT(in_margin, 20); // the margin is used, not just allowed
+    EXPECT_GT(e.counters().cell_crossings, 10000);
+}
+
 TEST(MdEngineBox, ElasticSmoothGrainsUnderGravityConserveEnergy) {
     const CollisionParams elastic{1.0, 0.0, -1.0};
     const EngineConfig c = closed_box(200, 6.0, elastic, elastic);

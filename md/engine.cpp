@@ -793,12 +793,14 @@ EnergyReading Engine<F>::energy(double t) const {
     CompensatedSum total, magnitude;
     for (int i = 0; i < n_; ++i) {
         const State st = state_at(i, t);
-        double kinetic = 0.5 * norm2(st.v);
-        if constexpr (F) kinetic += 0.5 * 0.25 * K_inertia * norm2(st.w);
-        const double potential = g_ * st.r.z;
-        total.add(kinetic);
+        const double translation = 0.5 * norm2(st.v), potential = g_ * st.r.z;
+        double rotation = 0;
+        if constexpr (F) rotation = 0.5 * 0.25 * K_inertia * norm2(st.w);
+        // Each term on its own into the total, as rounded as it can be; the magnitude only sets a scale.
+        total.add(translation);
         total.add(potential);
-        magnitude.add(kinetic + std::abs(potential));
+        if constexpr (F) total.add(rotation);
+        magnitude.add(translation + rotation + std::abs(potential));
     }
     return {total.value(), magnitude.value()};
 }

@@ -21,8 +21,9 @@ TEST(MdEnergyBalance, ACycleInFlightIsJudgedAgainstTheEnergyHeld) {
     const double r = energy_balance_residual(start, end, 0.0, 1.7e-3);
     EXPECT_LT(r, 1e-16);
     EXPECT_GT(r, 1e-17); // the miss is still reported, at its size relative to the energy held
-    // Relative to the work and dissipation alone the same miss would read 2e-9: that was the defect.
-    EXPECT_GT(3.6e-12 / 1.7e-3, 1e-9);
+    // Relative to the work and dissipation alone (no energy held on the books) the same miss reads
+    // 2e-9: that was the defect.
+    EXPECT_GT(energy_balance_residual({start.total, 0.0}, {end.total, 0.0}, 0.0, 1.7e-3), 1e-9);
 }
 
 TEST(MdEnergyBalance, ABookkeepingErrorInAStrikingCycleShowsAtItsSize) {

@@ -225,8 +225,9 @@ TEST(MdEngineCube, ParticlesChangeCellPastAMarginAndNoContactIsMissed) {
         const double t = e.now();
         std::vector<Vec3> r(500);
         for (int i = 0; i < 500; ++i) {
-            r[static_cast<std::size_t>(i)] = e.state_at(i, t).r;
-            for (double x : {r[static_cast<std::size_t>(i)].x, r[static_cast<std::size_t>(i)].y, r[static_cast<std::size_t>(i)].z}) {
+            const Vec3 ri = e.state_at(i, t).r;
+            r[static_cast<std::size_t>(i)] = ri;
+            for (double x : {ri.x, ri.y, ri.z}) {
                 EXPECT_GE(x, -h - 1e-12);
                 EXPECT_LE(x, L + h + 1e-12);
                 in_margin += x < 0 || x >= L;

@@ -38,6 +38,7 @@ find_package(benchmark REQUIRED CONFIG)
 
 include_directories(${CMAKE_SOURCE_DIR})
 
+add_subdirectory(physics)
 add_subdirectory(shock)
 add_subdirectory(md)
 add_subdirectory(continuum)

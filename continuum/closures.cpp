@@ -29,10 +29,11 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 constexpr double sqrt_pi = 1.77245385090551602730;
-constexpr double g0_exponent = 4.0 * nu_max / 3.0; // the 4 nu_max / 3 of g0
-
-// (nu/nu_max)^(4 nu_max/3), the packing term of g0.
-double packing_term(double nu) { return std::pow(nu / nu_max, g0_exponent); }
+// g0 and its pieces (physics/radial_distribution.hpp): eval() and exchange() compute the packing term
+// q, the one pow() of a state, once and build g0 and nu dg0/dnu from it.
+using physics::g0_exponent;
+using physics::nu_dg0_dnu_of_q;
+using physics::packing_term;
 
 void check_volume_fraction(double nu, const char* who) {
     if (!(nu >= 0.0)) { // also catches NaN
@@ -40,15 +41,6 @@ void check_volume_fraction(double nu, const char* who) {
         os << who << ": volume fraction nu = " << nu << " is negative or not a number";
         throw std::domain_error(os.str());
     }
-}
-
-// nu dg0/dnu from the packing term q = (nu/nu_max)^a, written without the factor (nu/nu_max)^(a-1),
-// which diverges at nu = 0 although the product with nu vanishes there. Taking q as an argument lets
-// eval() and exchange() compute the one pow() of a state once (it was 2 of the 3 pow() calls per cell
-// and right-hand side; same arithmetic, bitwise the same result).
-double nu_dg0_dnu_of_q(double q) {
-    const double g = 1.0 / (1.0 - q);
-    return g0_exponent * g * g * q;
 }
 
 [[noreturn, gnu::noinline, gnu::cold]] void throw_jammed(double n, const char* who) {
@@ -207,7 +199,7 @@ public:
         check_state(n, T, "Closure::eval");
         const double nu = volume_fraction(n);
         const double q = packing_term(nu);
-        const double g0v = 1.0 / (1.0 - q);
+        const double g0v = physics::g0_of_q(q);
         const double G = nu * g0v;
         const double nuGp = G + nu * nu_dg0_dnu_of_q(q); // nu G'(nu) = n dG/dn
         const double dnG = G + nuGp;                 // d(nG)/dn
@@ -269,7 +261,7 @@ public:
         check_state(n, T, "Closure::eval");
         const double nu = volume_fraction(n);
         const double q = packing_term(nu);
-        const double g0v = 1.0 / (1.0 - q);
+        const double g0v = physics::g0_of_q(q);
         const double G = nu * g0v;
         const double nuGp = G + nu * nu_dg0_dnu_of_q(q); // nu G'(nu) = n dG/dn
         const double dnG = G + nuGp;                     // d(nG)/dn
@@ -315,14 +307,14 @@ public:
 double g0(double nu) {
     check_volume_fraction(nu, "g0");
     if (nu >= nu_max) return std::numeric_limits<double>::infinity();
-    return 1.0 / (1.0 - packing_term(nu));
+    return physics::g0(nu);
 }
 
 double dg0_dnu(double nu) {
     check_volume_fraction(nu, "dg0_dnu");
     if (nu >= nu_max || nu == 0.0) return std::numeric_limits<double>::infinity();
     const double q = packing_term(nu);
-    const double g = 1.0 / (1.0 - q);
+    const double g = physics::g0_of_q(q);
     return g0_exponent * g * g * q / nu;
 }
 

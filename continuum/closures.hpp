@@ -7,12 +7,14 @@
 #include <string>
 #include <vector>
 
+#include "physics/radial_distribution.hpp"
+
 namespace granshock {
 struct Scene;
 
 namespace continuum {
 
-constexpr double nu_max = 0.65; // random close packing, where g0 diverges
+using physics::nu_max; // random close packing, where g0 diverges (physics/radial_distribution.hpp)
 
 // Radial distribution at contact g0(nu) = [1 - (nu/nu_max)^(4 nu_max/3)]^-1 and its derivative.
 // Both return +infinity for nu >= nu_max (the divergence at random close packing; dg0_dnu also at

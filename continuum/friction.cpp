@@ -18,7 +18,7 @@ namespace continuum {
 
 namespace {
 
-constexpr double K = sphere_K;
+constexpr double K = physics::K_inertia;
 constexpr double sqrt_pi = 1.77245385090551602730;
 
 // P(2, u) = 1 - (1 + u) e^-u, without the cancellation at small u.
@@ -83,7 +83,7 @@ NormalRestitution constant_restitution(double e) {
 }
 
 NormalRestitution speed_restitution(double e0) {
-    return {[e0](double g) { return restitution_of_speed(e0, g); }, 1.0};
+    return {[e0](double g) { return physics::restitution_of_speed(e0, g); }, 1.0};
 }
 
 NormalRestitution law_restitution(const RestitutionLaw& law, double T) {
@@ -109,7 +109,7 @@ WaltonAverages walton_pair_average(const CollisionParams& p, const NormalRestitu
     const double kr = theta_over_T / K;
     const double fa = 1.0 / (1.0 + kr), fb = kr / (1.0 + kr); // a/(a+b), b/(a+b)
     const double S2 = T * (1.0 + kr), S = std::sqrt(S2);      // |v_s|^2 = 4 S^2 u
-    const double eta0 = K * (1.0 + p.beta0) / (2.0 * (1.0 + K));
+    const double eta0 = physics::pair_tangential_factor(p.beta0);
     const double stick_tr = 4.0 * S2 * (-eta0 * fa + eta0 * eta0);
     const double stick_rot = 4.0 * S2 * (-eta0 * fb + eta0 * eta0 / K);
 
@@ -127,7 +127,7 @@ WaltonAverages walton_pair_average(const CollisionParams& p, const NormalRestitu
                 continue;
             }
             // Sticking for |v_s| <= v*, i.e. u <= u*; sliding above with eta_t |v_s| = m1.
-            const double vstar = p.mu * (1.0 + ee) * (1.0 + 1.0 / K) * g / (1.0 + p.beta0);
+            const double vstar = physics::sticking_slip(p.mu, ee, p.beta0, g);
             const double ustar = vstar * vstar / (4.0 * S2);
             const double E = std::exp(-ustar), I1 = p2(ustar), J = upper_gamma_32(ustar);
             const double m1 = 0.5 * p.mu * (1.0 + ee) * g;
@@ -185,13 +185,13 @@ double constant_beta_loss(double e, double beta) {
 }
 
 double constant_beta_theta_over_T(double beta) {
-    const double eta = K * (1.0 + beta) / (2.0 * (1.0 + K));
+    const double eta = physics::pair_tangential_factor(beta);
     return K * eta / (K - eta);
 }
 
 TwoTemperatureConstants two_temperature_constants(double e, double beta) {
     TwoTemperatureConstants c;
-    c.eta_t = K * (1.0 + beta) / (2.0 * (1.0 + K));
+    c.eta_t = physics::pair_tangential_factor(beta);
     c.A = (1.0 - e * e) / 4.0 + c.eta_t * (1.0 - c.eta_t);
     c.B = c.eta_t * c.eta_t / K;
     c.C = c.eta_t / K * (1.0 - c.eta_t / K);

@@ -30,6 +30,7 @@
 // variance Theta/K, the energies are twice the pair forms at (T/2, Theta/2); per unit T the wall
 // averages are the pair averages at T/2 (with e(g) read at the wall's own impact speeds).
 #include "continuum/restitution.hpp"
+#include "physics/walton.hpp"
 #include "shock/scene.hpp"
 
 #include <functional>
@@ -38,8 +39,6 @@
 
 namespace granshock {
 namespace continuum {
-
-constexpr double sphere_K = 0.4; // I = K (sigma/2)^2 m, uniform sphere
 
 // Normal restitution of one collision as a function of its normal relative speed, with the speed
 // where it has a kink (0 = none).

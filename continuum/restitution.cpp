@@ -3,6 +3,7 @@
 
 #include "continuum/quadrature.hpp"
 #include "continuum/table.hpp"
+#include "physics/walton.hpp"
 
 #include <cmath>
 #include <functional>
@@ -13,10 +14,6 @@
 
 namespace granshock {
 namespace continuum {
-
-double restitution_of_speed(double e0, double v) {
-    return std::max(e0, 1.0 - (1.0 - e0) * std::pow(std::abs(v), 0.75));
-}
 
 ValueSlope restitution_of_temperature(double e0, double T) {
     if (T >= 1.0) return {e0, 0.0}; // the floor e0 is reached at T = 1 for any e0
@@ -99,7 +96,7 @@ public:
     ValueSlope pressure_e(double T) const override { return lookup(pe_, T, maxwell_pressure_e_exact); }
     // A sphere against the plate: normal speed weighted by v^3 exp(-v^2/2T), the pair form at T/2.
     double wall_loss(double T) const override { return loss(0.5 * T).v; }
-    double collision_e(double g_n, double) const override { return restitution_of_speed(e0_, g_n); }
+    double collision_e(double g_n, double) const override { return physics::restitution_of_speed(e0_, g_n); }
     double constant_above() const override { return std::numeric_limits<double>::infinity(); }
     double speed_kink() const override { return 1.0; }
 

@@ -2,7 +2,8 @@
 // Normal restitution laws seen by the continuum's cooling term and pressure (docs/physics.md §§2–3).
 // A law answers three questions at temperature T: the loss factor (1 - e^2) of the cooling term, the
 // e of the pressure's (1 + e), and the e of one collision with normal impact speed g_n (which the
-// Maxwellian averaging of Walton's rule in friction.cpp needs). Laws are registered by name.
+// Maxwellian averaging of Walton's rule in friction.cpp needs). Laws are registered by name. The MD's
+// velocity-dependent law e(v) itself is physics::restitution_of_speed (physics/walton.hpp).
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,8 +16,6 @@ struct ValueSlope {
     double v = 0, dv = 0;
 };
 
-// MD's velocity-dependent law e(v) = max[e0, 1 - (1 - e0) v^(3/4)], v = |normal impact speed|.
-double restitution_of_speed(double e0, double v);
 // Bougie's temperature law e(T) = max[e0, 1 - (1 - e0) T^(3/8)] (sqrt(T) standing for the impact
 // speed), with its T-derivative (at the kink T = 1 that of the branch T >= 1, i.e. 0).
 ValueSlope restitution_of_temperature(double e0, double T);

@@ -29,20 +29,14 @@
 #include <cmath>
 
 #include "md/vec3.hpp"
-#include "shock/scene.hpp"
+#include "physics/collision_params.hpp"
+#include "physics/walton.hpp"
 
 namespace granshock::md {
 
-constexpr double K_inertia = 0.4; // I = K m (sigma/2)^2, uniform sphere
-
-// The velocity-dependent normal restitution e(v_n) = max[e0, 1 - (1 - e0) |v_n|^(3/4)] (g = sigma = 1).
-// The two branches meet at |v_n| = 1 for every e0 < 1, so the max is a single comparison, and
-// v^(3/4) = sqrt(v sqrt(v)) is two square roots instead of a pow.
-inline double restitution(double e0, double vn_abs) {
-    const double v = std::fabs(vn_abs);
-    if (v >= 1.0) return e0;
-    return 1.0 - (1.0 - e0) * std::sqrt(v * std::sqrt(v));
-}
+// The sphere's inertia factor and the restitution law e(v_n) are the shared ones (physics/walton.hpp).
+using physics::K_inertia;
+using physics::restitution_of_speed;
 
 struct CollisionOutcome {
     double e = 1, beta = -1;   // the restitution and tangential restitution used
@@ -61,8 +55,7 @@ namespace detail {
 // which the tangential impulse reaches the Coulomb bound. vn_abs = |normal relative velocity|,
 // vs2 = |v_s|^2 > 0. Sets out.beta and out.sticking.
 inline void walton_beta(double vn_abs, double vs2, const CollisionParams& p, CollisionOutcome& out) {
-    constexpr double coulomb = 1.0 + 1.0 / K_inertia;
-    const double sliding = -1.0 + p.mu * (1.0 + out.e) * coulomb * vn_abs / std::sqrt(vs2);
+    const double sliding = physics::sliding_beta(p.mu, out.e, vn_abs, std::sqrt(vs2));
     if (p.beta0 <= sliding) {
         out.beta = p.beta0;
         out.sticking = true;
@@ -80,7 +73,7 @@ inline CollisionOutcome collide_smooth(Vec3& vi, Vec3& vj, const Vec3& nhat, con
     const double gn = dot(vi - vj, nhat);
     out.vn = gn;
     if (!(gn < 0)) return out;
-    out.e = restitution(p.e0, gn);
+    out.e = restitution_of_speed(p.e0, gn);
     const double k = 0.5 * (1.0 + out.e) * gn; // -J_n: each sphere's normal velocity change
     vi -= k * nhat;
     vj += k * nhat;
@@ -102,7 +95,7 @@ inline CollisionOutcome collide_rough(Vec3& vi, Vec3& wi, Vec3& vj, Vec3& wj, co
     detail::walton_beta(-gn, vs2, p, out);
     constexpr double K = K_inertia;
     const double opb = 1.0 + out.beta;
-    const double kt = K * opb / (2.0 * (K + 1.0)); // -J_t / v_s
+    const double kt = physics::pair_tangential_factor(out.beta); // -J_t / v_s
     vi -= kt * vs;
     vj += kt * vs;
     const Vec3 dw = (opb / (K + 1.0)) * cross(nhat, vs); // sigma = 1
@@ -120,7 +113,7 @@ inline CollisionOutcome collide_wall_smooth(Vec3& v, const Vec3& nhat, const Vec
     const double un = dot(v - Vwall, nhat);
     out.vn = un;
     if (!(un < 0)) return out;
-    out.e = restitution(p.e0, un);
+    out.e = restitution_of_speed(p.e0, un);
     const double k = (1.0 + out.e) * un; // -J_n
     v -= k * nhat;
     out.dE = 0.5 * (1.0 - out.e * out.e) * un * un;

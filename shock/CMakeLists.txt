@@ -12,4 +12,4 @@ add_custom_command(
 file(GLOB SHOCK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(granshock_shock STATIC ${SHOCK_SOURCES} ${EMBEDDED_CPP})
 target_compile_definitions(granshock_shock PUBLIC GRANSHOCK_VERSION="${PROJECT_VERSION}")
-target_link_libraries(granshock_shock PUBLIC fmt::fmt PkgConfig::HDF5 ${HDF5_HL_LIBRARY} MPI::MPI_CXX)
+target_link_libraries(granshock_shock PUBLIC granshock_physics fmt::fmt PkgConfig::HDF5 ${HDF5_HL_LIBRARY} MPI::MPI_CXX)

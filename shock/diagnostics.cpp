@@ -422,7 +422,7 @@ ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
         };
         for (std::size_t r = 0; r < R; ++r) {
             Fields f = base;
-            if (nu_err) perturb(f.nu, p.nu_err.v, 0.0, std::nextafter(nu_max_rcp, 0.0));
+            if (nu_err) perturb(f.nu, p.nu_err.v, 0.0, std::nextafter(physics::nu_max, 0.0));
             if (T_err) perturb(f.T, p.T_err.v, 0.0, HUGE_VAL);
             if (w_err) perturb(f.w, p.w_err.v, -HUGE_VAL, HUGE_VAL);
             if (p_err) perturb(f.pressure, p.plate_pressure_err, -HUGE_VAL, HUGE_VAL);

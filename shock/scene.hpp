@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "physics/collision_params.hpp"
 #include "shock/errors.hpp"
 
 namespace granshock {
@@ -18,15 +19,6 @@ namespace granshock {
 class SceneError : public InputError {
 public:
     explicit SceneError(const std::string& msg) : InputError(msg) {}
-};
-
-// Walton's collision parameters (docs/physics.md §2) for one kind of contact.
-struct CollisionParams {
-    double e0 = 0.9;     // normal restitution at high impact speed, in [0, 1]
-    double mu = 0.0;     // Coulomb friction, >= 0
-    double beta0 = -1.0; // maximum tangential restitution, in [-1, 1]
-    // A contact kind is frictionless when it can never change spin or tangential velocity.
-    bool frictionless() const { return mu == 0.0 || beta0 == -1.0; }
 };
 
 enum class Sidewalls { none, x, xy };

@@ -6,14 +6,13 @@
 namespace granshock::shock {
 
 namespace {
-constexpr double exponent = 4.0 * nu_max_rcp / 3.0;
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-bool valid_nu(double nu) { return nu >= 0.0 && nu < nu_max_rcp; }
+bool valid_nu(double nu) { return nu >= 0.0 && nu < physics::nu_max; }
 } // namespace
 
 double g0(double nu) {
     if (!valid_nu(nu)) return nan;
-    return 1.0 / (1.0 - std::pow(nu / nu_max_rcp, exponent));
+    return physics::g0(nu);
 }
 
 double G(double nu) { return nu * g0(nu); }
@@ -21,10 +20,9 @@ double G(double nu) { return nu * g0(nu); }
 double dG_dnu(double nu) {
     if (!valid_nu(nu)) return nan;
     if (nu == 0.0) return 1.0; // g0(0) = 1 and nu g0' -> 0 (the power is > 1)
-    // x = (nu/nu_max)^a, g0 = 1/(1-x), dg0/dnu = g0^2 a x / nu, so dG/dnu = g0 + nu dg0/dnu = g0 + g0^2 a x.
-    const double x = std::pow(nu / nu_max_rcp, exponent);
-    const double g = 1.0 / (1.0 - x);
-    return g + g * g * exponent * x;
+    // dG/dnu = g0 + nu dg0/dnu.
+    const double q = physics::packing_term(nu);
+    return physics::g0_of_q(q) + physics::nu_dg0_dnu_of_q(q);
 }
 
 double sound_speed(double nu, double T) {

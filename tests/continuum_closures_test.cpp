@@ -6,6 +6,7 @@
 #include "continuum/friction.hpp"
 #include "continuum/quadrature.hpp"
 #include "continuum/restitution.hpp"
+#include "physics/walton.hpp"
 #include "shock/scene.hpp"
 #include "tests/closure_test_scene.hpp"
 
@@ -85,9 +86,9 @@ TEST(ContinuumClosures, RestitutionOfTemperatureLaw) {
         expect_rel(e.dv, fd, 1e-7, "de/dT");
     }
     // the MD's speed law it mimics
-    EXPECT_DOUBLE_EQ(restitution_of_speed(e0, 0.0), 1.0);
-    EXPECT_DOUBLE_EQ(restitution_of_speed(e0, 0.5), 1.0 - 0.1 * std::pow(0.5, 0.75));
-    EXPECT_DOUBLE_EQ(restitution_of_speed(e0, 3.0), e0);
+    EXPECT_DOUBLE_EQ(physics::restitution_of_speed(e0, 0.0), 1.0);
+    EXPECT_DOUBLE_EQ(physics::restitution_of_speed(e0, 0.5), 1.0 - 0.1 * std::pow(0.5, 0.75));
+    EXPECT_DOUBLE_EQ(physics::restitution_of_speed(e0, 3.0), e0);
 }
 
 TEST(ContinuumClosures, BougieMatchesClosedForms) {
@@ -224,7 +225,7 @@ TEST(ContinuumClosures, MaxwellAveragesAgainstDirectQuadrature) {
             const std::vector<double> e = graded_panels(b - a, a == 0 ? 30 : 4);
             for (std::size_t i = 0; i + 1 < e.size(); ++i) {
                 num += integrate([&](double g) {
-                    const double ee = restitution_of_speed(e0, a + g);
+                    const double ee = physics::restitution_of_speed(e0, a + g);
                     return (loss ? 1 - ee * ee : ee) * std::pow(a + g, k) * std::exp(-(a + g) * (a + g) / (4 * T));
                 }, e[i], e[i + 1], r);
                 den += integrate([&](double g) { return std::pow(a + g, k) * std::exp(-(a + g) * (a + g) / (4 * T)); },

@@ -5,6 +5,7 @@
 #include "continuum/closures.hpp"
 #include "continuum/friction.hpp"
 #include "continuum/restitution.hpp"
+#include "physics/walton.hpp"
 #include "shock/scene.hpp"
 #include "tests/closure_test_scene.hpp"
 
@@ -191,7 +192,7 @@ TEST(ContinuumFriction, SampledVectorRuleAgreesWithQuadrature) {
     auto cross = [](const V& a, const V& b) {
         return V{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
     };
-    const double K = sphere_K, I = K / 4;
+    const double K = physics::K_inertia, I = K / 4;
     const double T = 0.3, r = 0.3, Theta = r * T;
     std::mt19937_64 rng(20040301);
     std::normal_distribution<double> N01;
@@ -218,7 +219,7 @@ TEST(ContinuumFriction, SampledVectorRuleAgreesWithQuadrature) {
                 const double gn = dot(g, n);
                 if (gn >= 0) continue; // n = (r_i - r_j)/|.|: approaching when g.n < 0
                 weight = -gn;
-                const double e = restitution_of_speed(moon.e0, -gn);
+                const double e = physics::restitution_of_speed(moon.e0, -gn);
                 const V ws{wi[0] + wj[0], wi[1] + wj[1], wi[2] + wj[2]};
                 const V nxw = cross(n, ws);
                 V vs;
@@ -242,7 +243,7 @@ TEST(ContinuumFriction, SampledVectorRuleAgreesWithQuadrature) {
                 // plate normal z, at rest; the sphere hits it when v_z < 0
                 if (vi[2] >= 0) continue;
                 weight = -vi[2];
-                const double e = restitution_of_speed(moon.e0, -vi[2]);
+                const double e = physics::restitution_of_speed(moon.e0, -vi[2]);
                 const V z{0, 0, 1};
                 const V zxw = cross(z, wi);
                 const V vs{vi[0] + 0.5 * zxw[0], vi[1] + 0.5 * zxw[1], 0.0};

@@ -53,16 +53,16 @@ void expect_vec_near(const Vec3& a, const Vec3& b, double abs_tol, const char* w
 
 TEST(MdCollision, RestitutionLaw) {
     for (double e0 : {0.0, 0.5, 0.9, 0.97, 1.0}) {
-        EXPECT_EQ(restitution(e0, 0.0), 1.0);
-        EXPECT_EQ(restitution(e0, 1.0), e0);     // the branches meet at |v_n| = sqrt(g sigma) = 1
-        EXPECT_EQ(restitution(e0, 7.5), e0);     // large impact speeds: e0
-        EXPECT_EQ(restitution(e0, -7.5), e0);    // the sign of v_n does not matter
-        EXPECT_NEAR(restitution(e0, 1.0 - 1e-13), e0, 1e-12); // continuous at the switch
-        EXPECT_NEAR(restitution(e0, 1.0 + 1e-13), e0, 1e-12);
+        EXPECT_EQ(restitution_of_speed(e0, 0.0), 1.0);
+        EXPECT_EQ(restitution_of_speed(e0, 1.0), e0);     // the branches meet at |v_n| = sqrt(g sigma) = 1
+        EXPECT_EQ(restitution_of_speed(e0, 7.5), e0);     // large impact speeds: e0
+        EXPECT_EQ(restitution_of_speed(e0, -7.5), e0);    // the sign of v_n does not matter
+        EXPECT_NEAR(restitution_of_speed(e0, 1.0 - 1e-13), e0, 1e-12); // continuous at the switch
+        EXPECT_NEAR(restitution_of_speed(e0, 1.0 + 1e-13), e0, 1e-12);
         double prev = 2;
         for (int k = 0; k <= 4000; ++k) {
             const double v = 2.0 * k / 4000.0;
-            const double e = restitution(e0, v);
+            const double e = restitution_of_speed(e0, v);
             const double ref = std::max(e0, 1.0 - (1.0 - e0) * std::pow(v, 0.75));
             EXPECT_NEAR(e, ref, 1e-15) << "e0 = " << e0 << ", v = " << v;
             EXPECT_LE(e, prev + 1e-16) << "e(v) must not increase with the impact speed";
@@ -71,7 +71,7 @@ TEST(MdCollision, RestitutionLaw) {
             prev = e;
         }
     }
-    EXPECT_NEAR(restitution(0.9, 0.0625), 1.0 - 0.1 * 0.125, 1e-15); // 0.0625^(3/4) = 1/8
+    EXPECT_NEAR(restitution_of_speed(0.9, 0.0625), 1.0 - 0.1 * 0.125, 1e-15); // 0.0625^(3/4) = 1/8
 }
 
 // Identities of a pair collision, given the states before and after and the outcome.
@@ -101,7 +101,7 @@ void check_pair(const Vec3& vi0, const Vec3& wi0, const Vec3& vj0, const Vec3& w
     const double vscale = norm(g0) + 0.5 * (norm(wi0) + norm(wj0)) + norm(vi0) + norm(vj0);
     ASSERT_LT(gn0, 0);
     EXPECT_EQ(o.vn, gn0);
-    EXPECT_EQ(o.e, restitution(p.e0, gn0));
+    EXPECT_EQ(o.e, restitution_of_speed(p.e0, gn0));
     // Normal relative velocity -> -e times itself.
     EXPECT_NEAR(dot(g, n), -o.e * gn0, tol * vscale);
     // Slip -> -beta times itself.
@@ -237,7 +237,7 @@ void check_wall(const Vec3& v0, const Vec3& w0, const Vec3& v, const Vec3& w, co
     const double vscale = norm(v0) + norm(V) + 0.5 * norm(w0) + 1e-300;
     ASSERT_LT(un0, 0);
     EXPECT_EQ(o.vn, un0);
-    EXPECT_EQ(o.e, restitution(p.e0, un0));
+    EXPECT_EQ(o.e, restitution_of_speed(p.e0, un0));
     EXPECT_NEAR(dot(v - V, n), -o.e * un0, tol * vscale);
     const Vec3 s0 = wall_slip(v0, w0, n, V), s = wall_slip(v, w, n, V);
     expect_vec_near(s, -o.beta * s0, tol * vscale, "wall slip -> -beta slip");

@@ -19,6 +19,7 @@ namespace granshock::continuum {
 
 struct SolverStats {
     long steps = 0, rejected_steps = 0, rhs_evals = 0, jac_evals = 0, nonlinear_iters = 0, linear_iters = 0;
+    long restarts = 0; // sundials: restarts from the last accepted state after a failed step
     // Sums the counts of several integrators (an adapted grid restarts one per grid).
     SolverStats& operator+=(const SolverStats& o) {
         steps += o.steps;
@@ -27,6 +28,7 @@ struct SolverStats {
         jac_evals += o.jac_evals;
         nonlinear_iters += o.nonlinear_iters;
         linear_iters += o.linear_iters;
+        restarts += o.restarts;
         return *this;
     }
 };

@@ -8,7 +8,12 @@
 // The vector kernels, band matrix operations and band LU are our compiled ones (sundials_kernels.hpp):
 // Debian's libsundials is built without optimisation, and its loops cost more than the physics.
 // Inadmissible states (n <= 0, T <= 0, nu >= nu_max) return a recoverable error, which makes CVODE
-// retry with a smaller step.
+// retry with a smaller step. A step CVODE gives up on (the constraints, the Newton iteration or the
+// error test failing at every step size it tries) is retried once from the last accepted state with the
+// history dropped: CVodeReInit restarts at order 1 with a fresh initial step. The high-order predictor
+// built from the history is what carries a near-vacuum cell's thermal energy across its bound (seen:
+// enskog closure, two-temperature friction, the adapted grid, in the frictional scene's first flight);
+// the restarted step does not extrapolate it. A second failure before any accepted step is the error.
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -139,7 +144,15 @@ public:
     void step() override {
         realtype tret = t_;
         last_error_.clear();
-        const int flag = CVode(mem_, t_final_hint_, y_, &tret, CV_ONE_STEP);
+        int flag = CVode(mem_, t_final_hint_, y_, &tret, CV_ONE_STEP);
+        if (flag == CV_CONSTR_FAIL || flag == CV_CONV_FAILURE || flag == CV_ERR_FAILURE) {
+            // On failure CVODE leaves y_ at the last accepted state, at t_.
+            earlier_ += counts();
+            ++earlier_.restarts;
+            check(CVodeReInit(mem_, t_, y_), "CVodeReInit");
+            last_error_.clear();
+            flag = CVode(mem_, t_final_hint_, y_, &tret, CV_ONE_STEP);
+        }
         if (flag < 0)
             throw std::runtime_error(fmt::format("CVODE failed ({}): {}", flag_name(flag),
                                                  last_error_.empty() ? "no message" : last_error_));
@@ -164,6 +177,15 @@ public:
     }
 
     SolverStats stats() const override {
+        SolverStats s = earlier_;
+        s += counts();
+        s.rhs_evals += jac_rhs_evals_; // our Jacobian's evaluations, counted over every restart
+        return s;
+    }
+
+private:
+    // CVODE's counts since its last (re)initialisation (our Jacobian's right-hand sides left out).
+    SolverStats counts() const {
         long nst = 0, netf = 0, nsf = 0, nfe = 0, nfeLS = 0, nje = 0, nni = 0, nli = 0;
         CVodeGetNumSteps(mem_, &nst);
         CVodeGetNumErrTestFails(mem_, &netf);
@@ -176,14 +198,13 @@ public:
         SolverStats s;
         s.steps = nst;
         s.rejected_steps = netf + nsf;
-        s.rhs_evals = nfe + nfeLS + jac_rhs_evals_;
+        s.rhs_evals = nfe + nfeLS;
         s.jac_evals = nje;
         s.nonlinear_iters = nni;
         s.linear_iters = nli > 0 ? nli : nni; // a direct solve is one linear solve per Newton iteration
         return s;
     }
 
-private:
     static int rhs(realtype t, N_Vector y, N_Vector ydot, void* data) {
         auto* self = static_cast<CvodeBdf*>(data);
         try {
@@ -347,6 +368,7 @@ private:
     std::string last_error_;
     std::vector<double> fy_, ytmp_, ftmp_;
     long jac_rhs_evals_ = 0;
+    SolverStats earlier_; // the counts of the runs before the restarts
     std::vector<unsigned char> changed_;
 };
 

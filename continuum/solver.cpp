@@ -276,6 +276,7 @@ private:
         p.stats["solver_jac_evals"] = static_cast<double>(st.jac_evals);
         p.stats["solver_nonlinear_iters"] = static_cast<double>(st.nonlinear_iters);
         p.stats["solver_linear_iters"] = static_cast<double>(st.linear_iters);
+        p.stats["solver_restarts"] = static_cast<double>(st.restarts);
         p.stats["wall_seconds"] = wall;
         p.stats["wall_seconds_per_cycle"] = wall / total_cycles_;
         // CPU time too: the machine is shared, and wall time then measures the neighbours as well.

@@ -143,6 +143,25 @@ TEST(ContinuumErrors, IntegratorFailureIsReported) {
     EXPECT_NE(m.find("CVODE failed"), std::string::npos) << m;
 }
 
+TEST(ContinuumIntegrators, AFailedStepRestartsFromTheLastAcceptedState) {
+    // The enskog closure with two-temperature friction on the frictional default scene: in the first
+    // flight CVODE cannot keep a near-vacuum cell's thermal energy positive with the history it has
+    // (it stopped there with "unable to satisfy inequality constraints"); restarted at order 1 from the
+    // last accepted state, the run goes on. If a change elsewhere moves this case off the failure,
+    // restarts becomes 0 and this test needs another failing case, not a looser check.
+    const Scene s = load_scene("shock-frictional", {{"continuum.closure", "enskog"},
+                                                    {"continuum.friction", "two-temperature"},
+                                                    {"sampling.transient_cycles", "1"},
+                                                    {"sampling.cycles", "1"}});
+    const Profile p = solve(s, RunControl{});
+    EXPECT_GE(p.stats.at("solver_restarts"), 1.0);
+    EXPECT_LT(p.stats.at("mass_relative_drift"), 1e-9);
+    for (std::size_t i = 0; i < p.T.v.size(); ++i)
+        if (p.nu.v[i] > 0) { // bins below the plate hold no material
+            EXPECT_GT(p.T.v[i], 0.0) << "bin " << i;
+        }
+}
+
 TEST(ContinuumLimiters, RegistryAndTvdBound) {
     const auto names = limiter_names();
     for (const char* n : {"mc", "minmod", "vanleer"}) EXPECT_NE(std::find(names.begin(), names.end(), n), names.end());

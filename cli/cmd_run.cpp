@@ -29,15 +29,6 @@ struct RunArgs {
     int jobs = 2;
 };
 
-std::string tail(const std::string& path, std::size_t lines) {
-    std::ifstream in(path);
-    std::vector<std::string> all;
-    for (std::string l; std::getline(in, l);) all.push_back(l);
-    std::string out;
-    for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    " + all[i] + "\n";
-    return out;
-}
-
 // Runs the plan's engine runs, `jobs` at a time, printing a line per finished run. A failed report run
 // stops the job; a failed coarse benchmark grid is only left out of the figure (returned).
 std::vector<std::string> run_plan(const validation::MainJobPlan& plan, int jobs_at_once, const fs::path& profiles) {
@@ -56,7 +47,7 @@ std::vector<std::string> run_plan(const validation::MainJobPlan& plan, int jobs_
     run_jobs(jobs, jobs_at_once, [&](const Job& j) {
         fmt::print("  {:<62} {} in {:.1f} s\n", j.label, j.exit_code == 0 ? "done" : "FAILED", j.wall_seconds);
         if (j.exit_code != 0) {
-            fmt::print("{}", tail(j.log, 5));
+            fmt::print("{}", log_tail(j.log, 5));
             const auto it = std::find_if(plan.runs.begin(), plan.runs.end(), [&](const auto& r) { return r.log == j.log; });
             if (it != plan.runs.end() && it->benchmark_only) failed_points.push_back(it->path);
             else failed = true;

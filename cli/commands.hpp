@@ -39,5 +39,6 @@ Runner add_run_command(CLI::App& app);
 Runner add_compare_command(CLI::App& app);
 Runner add_check_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_sweep_command(CLI::App& app);
 
 } // namespace granshock::cli

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstring>
 #include <fcntl.h>
+#include <fstream>
 #include <map>
 #include <sys/prctl.h>
 #include <stdexcept>
@@ -22,6 +23,15 @@ std::string self_executable() {
     const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
     if (n <= 0) throw std::runtime_error("cannot find the granshock executable (/proc/self/exe)");
     return std::string(buf, static_cast<std::size_t>(n));
+}
+
+std::string log_tail(const std::string& path, std::size_t lines) {
+    std::ifstream in(path);
+    std::vector<std::string> all;
+    for (std::string l; std::getline(in, l);) all.push_back(l);
+    std::string out;
+    for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    " + all[i] + "\n";
+    return out;
 }
 
 namespace {

@@ -23,4 +23,7 @@ std::string self_executable();
 // finished job (for progress lines).
 void run_jobs(std::vector<Job>& jobs, int parallel, const std::function<void(const Job&)>& on_done);
 
+// The last `lines` lines of a job's log, each indented, for the line that says it failed.
+std::string log_tail(const std::string& path, std::size_t lines);
+
 } // namespace granshock::cli

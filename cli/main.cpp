@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
     reg(cli::add_md_command);
     reg(cli::add_continuum_command);
     reg(cli::add_run_command);
+    reg(cli::add_sweep_command);
     reg(cli::add_compare_command);
     reg(cli::add_check_command);
     reg(cli::add_bench_command);

@@ -9,6 +9,7 @@ packages=(
   libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-h5py python3-numpy procps python3-xarray python3-pytest
+  snakemake
 )
 missing=()
 for p in "${packages[@]}"; do

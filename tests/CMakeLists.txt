@@ -139,6 +139,12 @@ add_test(NAME python_profile_reader
   COMMAND ${CMAKE_SOURCE_DIR}/tests/python/run.sh $<TARGET_FILE:granshock>)
 set_tests_properties(python_profile_reader PROPERTIES TIMEOUT 300)
 
+# A tiny sweep exported as a Snakemake workflow and run by `snakemake -j 2` gives the table of `granshock
+# sweep` itself; skipped (exit 77) only when snakemake is not installed (scripts/setup.sh installs it).
+add_test(NAME snakemake_sweep
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/snakemake_sweep_test.sh $<TARGET_FILE:granshock> ${CMAKE_SOURCE_DIR})
+set_tests_properties(snakemake_sweep PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+
 # docs/scene-keys.md is the schema's own text (granshock scene --keys-markdown): regenerate it with that
 # command when a key changes.
 add_test(NAME docs_scene_keys

@@ -403,6 +403,10 @@ void install_report(const fs::path& stage, const fs::path& dir) {
 
 } // namespace
 
+void run_page_script(const ReportOptions& opt, const std::string& script, const std::string& dir) {
+    run_report_script(opt, script, dir);
+}
+
 ReportResult write_report(const std::vector<ReportInput>& inputs, const std::string& dir, const ReportOptions& opt) {
     const std::string script = report_script_path(opt);
     const fs::path d(dir);

@@ -55,6 +55,10 @@ nlohmann::ordered_json report_metrics(const std::vector<ReportInput>& inputs, co
 // a report without opt.force; std::runtime_error (with the script's stderr) if the script fails.
 ReportResult write_report(const std::vector<ReportInput>& inputs, const std::string& dir, const ReportOptions& opt);
 
+// Runs `opt.python SCRIPT DIR` (matplotlib's Agg backend) and throws std::runtime_error with the script's
+// stderr unless it succeeds and leaves DIR/index.html: how every page of granshock is drawn.
+void run_page_script(const ReportOptions& opt, const std::string& script, const std::string& dir);
+
 // The script that write_report runs (after the override rules above); throws InputError if it is missing.
 std::string report_script_path(const ReportOptions& opt);
 

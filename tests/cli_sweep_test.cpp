@@ -160,10 +160,22 @@ TEST(CliSweep, BadInputIsRefusedWithExitTwoAndNothingWritten) {
         EXPECT_NE(r.out.find(says), std::string::npos) << args << "\n" << r.out;
         EXPECT_FALSE(fs::exists(d)) << args;
     }
+    // --collect with runs missing names them and writes nothing; --collect and --snakefile together are refused.
+    auto r = run_granshock("sweep " + kScene + " --vary drive.gamma=2.5,3 --engines continuum" + kFast + " --collect -o " + d.string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("2 of the sweep's runs are not in"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("small-frictionless_drive.gamma-3/continuum.h5: not run yet"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d));
+    r = run_granshock("sweep " + kScene + " --vary drive.gamma=2.5,3" + kFast + " --collect --snakefile " + (base / "wf").string() +
+                      " -o " + d.string());
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_FALSE(fs::exists(base / "wf"));
+    EXPECT_FALSE(fs::exists(d));
+
     // A directory that is no sweep's is refused, and left as it was.
     fs::create_directories(d);
     std::ofstream(d / "notes.txt") << "mine\n";
-    const auto r = run_granshock("sweep " + kScene + " --vary drive.gamma=2.5,3" + kFast + " -o " + d.string());
+    r = run_granshock("sweep " + kScene + " --vary drive.gamma=2.5,3" + kFast + " -o " + d.string());
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("not a sweep's directory"), std::string::npos) << r.out;
     EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator()), 1);

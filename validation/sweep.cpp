@@ -257,6 +257,20 @@ std::string sweep_identity(const SweepPlan& plan) {
     return j.dump();
 }
 
+std::vector<std::string> sweep_command(const SweepSpec& spec, const std::string& dir) {
+    std::vector<std::string> c = {"granshock", "sweep"};
+    c.insert(c.end(), spec.scenes.begin(), spec.scenes.end());
+    for (const auto& v : spec.vary) c.insert(c.end(), {"--vary", v});
+    if (spec.zip) c.push_back("--zip");
+    std::string engines;
+    for (const auto& e : spec.engines) engines += (engines.empty() ? "" : ",") + e;
+    c.insert(c.end(), {"--engines", engines});
+    if (spec.replicas > 1) c.insert(c.end(), {"--replicas", std::to_string(spec.replicas)});
+    for (const auto& x : spec.sets) c.insert(c.end(), {"--set", x});
+    c.insert(c.end(), {"-o", dir});
+    return c;
+}
+
 nlohmann::ordered_json sweep_spec_json(const SweepSpec& spec) {
     nlohmann::ordered_json j;
     j["scenes"] = spec.scenes;

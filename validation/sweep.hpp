@@ -99,6 +99,9 @@ ResumeDecision decide_resume(const SweepPlan& plan, const SweepRun& r, const std
 // identity is refused unless --force.
 std::string sweep_identity(const SweepPlan& plan);
 
+// The command line that makes this sweep in `dir` ("granshock" first; -j and the output options left out).
+std::vector<std::string> sweep_command(const SweepSpec& spec, const std::string& dir);
+
 // The spec as the sweep directory records it (sweep-plan.json), and back; `granshock sweep --collect`
 // plans the recorded sweep again from it. Throws InputError for a document that is not such a spec.
 nlohmann::ordered_json sweep_spec_json(const SweepSpec& spec);

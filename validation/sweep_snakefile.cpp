@@ -56,13 +56,14 @@ std::string sweep_snakefile(const SweepPlan& plan, const std::string& exe, const
                      "# The MD's replicas run as mpiexec ranks, the rule's threads.\n\n",
                      GRANSHOCK_VERSION, plan.points.size(), plan.runs.size());
     s += "rule all:\n    input:\n        " + python_literal(dir + "sweep.csv") + ",\n\n";
+    // Under mpiexec every rank is a replica: the MD rules' runs have no --replicas.
+    SweepPlan ranks = plan;
+    ranks.spec.replicas = 1;
     for (std::size_t i = 0; i < plan.runs.size(); ++i) {
         const SweepRun& r = plan.runs[i];
         const bool mpi = r.engine == "md" && plan.spec.replicas > 1;
         std::vector<std::string> args = {exe};
-        SweepPlan one = plan;
-        one.spec.replicas = 1; // under mpiexec every rank is a replica: no --replicas
-        for (const auto& a : sweep_run_args(mpi ? one : plan, r, dir)) args.push_back(a);
+        for (const auto& a : sweep_run_args(mpi ? ranks : plan, r, dir)) args.push_back(a);
         std::string cmd = command_line(args);
         if (mpi) cmd = fmt::format("mpiexec -n {} {}", plan.spec.replicas, cmd);
         s += fmt::format("# {}, {}\nrule run_{}:\n", plan.points[r.point].label, r.engine, i);
@@ -71,16 +72,9 @@ std::string sweep_snakefile(const SweepPlan& plan, const std::string& exe, const
         s += fmt::format("    threads: {}\n", mpi ? plan.spec.replicas : 1);
         s += "    shell:\n        " + shell_literal(cmd + " > " + shell_quote(dir + r.log) + " 2>&1") + "\n\n";
     }
-    std::vector<std::string> collect = {exe, "sweep"};
-    for (const auto& sc : plan.spec.scenes) collect.push_back(sc);
-    for (const auto& v : plan.spec.vary) collect.insert(collect.end(), {"--vary", v});
-    if (plan.spec.zip) collect.push_back("--zip");
-    std::string engines;
-    for (const auto& e : plan.spec.engines) engines += (engines.empty() ? "" : ",") + e;
-    collect.insert(collect.end(), {"--engines", engines});
-    if (plan.spec.replicas > 1) collect.insert(collect.end(), {"--replicas", std::to_string(plan.spec.replicas)});
-    for (const auto& x : plan.spec.sets) collect.insert(collect.end(), {"--set", x});
-    collect.insert(collect.end(), {"-o", out, "--collect"});
+    std::vector<std::string> collect = sweep_command(plan.spec, out);
+    collect.front() = exe;
+    collect.push_back("--collect");
     s += "rule collect:\n    input:\n";
     for (const auto& r : plan.runs) s += "        " + python_literal(dir + r.path) + ",\n";
     s += "    output:\n        " + python_literal(dir + "sweep.csv") + ",\n        " + python_literal(dir + "sweep.json") + ",\n";

@@ -122,6 +122,7 @@ json sweep_table(const SweepPlan& plan, const std::string& dir, const shock::Dia
     for (const auto& a : plan.axes) axes.push_back({{"key", a.key}, {"values", a.values}});
     t["axes"] = axes;
     t["engines"] = plan.spec.engines;
+    t["command"] = sweep_command(plan.spec, dir);
     t["columns"] = columns;
     t["definitions"] = {
         {"impact_phase", "first upward crossing of 10% of the plate pressure's cycle maximum after the flight (docs/physics.md §5)"},

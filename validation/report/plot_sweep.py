@@ -134,6 +134,11 @@ def main(outdir):
              "<p>Varied: " + "; ".join(esc(f"{a['key']} = {', '.join(a['values'])}") for a in table["axes"])
              + f". Engines: {esc(', '.join(engines))}. granshock {esc(table.get('granshock_version', ''))}.</p>",
              "<nav><ul>"]
+    if table.get("command"):
+        words = [w if w and all(ch.isalnum() or ch in "._-+=,:/" for ch in w) else "'" + w.replace("'", "'\\''") + "'"
+                 for w in table["command"]]
+        parts.insert(4, "<p>Reproduce (the sweep's directory is resumed, so this runs only what is missing):</p>"
+                        f"<pre>{esc(' '.join(words))}</pre>")
     SCENES[:] = sorted({r["scene"] for r in rows})
 
     def has_values(column, engs):
@@ -155,7 +160,7 @@ def main(outdir):
             ax.set_ylabel(title, fontsize=8)
         parts.append(figure_html(fig, column, figdir))
     parts.append("<h2 id='table'>The table</h2><p>Also in sweep.csv and sweep.json beside this page's "
-                 "directory; each point's profiles are in its label's directory.</p><table><tr>")
+                 "directory; each point's profiles and logs are in its label's directory (linked).</p><table><tr>")
     cols = table["columns"]
     parts.extend(f"<th>{esc(c)}</th>" for c in cols)
     parts.append("</tr>")
@@ -163,6 +168,12 @@ def main(outdir):
         cells = []
         for c in cols:
             v = r.get(c)
+            if c == "label":
+                # The point's directory, beside this page's: its profiles and the runs' logs.
+                links = " ".join(f"<a href='../{esc(v)}/{e}.h5'>{e}</a> (<a href='../{esc(v)}/{e}.log'>log</a>)"
+                                 for e in engines)
+                cells.append(f"{esc(v)}<br>{links}")
+                continue
             cells.append("" if v is None else (f"{v:.4g}" if isinstance(v, float) else esc(v)))
         parts.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
     parts.append("</table>")

@@ -1,7 +1,7 @@
 // `granshock sweep` on tiny sweeps of the small example scene (a few continuum cycles on a coarse grid,
 // one MD point of a few cycles): the profiles, table and page it writes; the table's numbers against the
-// profiles' own and `granshock compare`'s; resuming (a second invocation runs nothing, a deleted profile
-// is run again, another sweep's directory is refused); and bad input, refused with exit 2 and nothing
+// profiles' own and `granshock compare`'s; resuming (a second invocation runs nothing, a deleted or
+// damaged profile is run again, more values run only the new points, another sweep's directory is refused); and bad input, refused with exit 2 and nothing
 // written.
 #include <filesystem>
 #include <fstream>
@@ -101,6 +101,14 @@ TEST(CliSweep, TwoByTwoContinuumSweepResumesAndRedoesOnlyWhatIsMissing) {
     nlohmann::json first = t;
     for (auto& row : first["rows"]) row.erase("continuum.wall_seconds");
     EXPECT_EQ(again, first);
+
+    // A damaged profile is run again too.
+    const std::string damaged = t["rows"][1]["label"];
+    std::ofstream(d / damaged / "continuum.h5", std::ios::trunc) << "not an HDF5 file\n";
+    r = run_granshock(sweep2x2(d));
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("4 engine runs (3 done earlier)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(damaged + " continuum"), std::string::npos) << r.out;
 
     // More values extend the sweep: only the new points run.
     r = run_granshock("sweep " + kScene + " --vary drive.gamma=2.5,3,3.5 --vary grain_grain.e0=0.85:0.9:0.05 --engines continuum" +

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -84,9 +85,15 @@ void check_sweep_dir(const SweepPlan& plan, const SweepArgs& a) {
         return;
     }
     if (a.collect || a.force) return;
-    if (fs::directory_iterator(d, ec) != fs::directory_iterator())
-        throw InputError(fmt::format("{}: not empty and not a sweep's directory (no {}); use another directory, or --force",
-                                     a.dir, kPlanFile));
+    // Without a record, a directory is this sweep's when it holds nothing but this sweep's points (a
+    // workflow that the Snakefile started and that has not reached its last step).
+    std::set<std::string> ours = {"sweep.csv", "sweep.json", "report"};
+    for (const auto& p : plan.points) ours.insert(p.label);
+    for (const auto& e : fs::directory_iterator(d, ec))
+        if (!ours.count(e.path().filename().string()))
+            throw InputError(fmt::format("{}: not empty and not a sweep's directory (no {}, and {} is none of this sweep's "
+                                         "points); use another directory, or --force",
+                                         a.dir, kPlanFile, e.path().filename().string()));
 }
 
 std::optional<validation::ExistingProfile> existing_profile(const fs::path& path) {

@@ -33,7 +33,10 @@ std::string python_literal(const std::string& s) {
 
 std::string command_line(const std::vector<std::string>& words) {
     std::string out;
-    for (const auto& w : words) out += (out.empty() ? "" : " ") + shell_quote(w);
+    for (const auto& w : words) {
+        if (!out.empty()) out += ' '; // appended apart: `" " + word` trips GCC 12's -Wrestrict false positive
+        out += shell_quote(w);
+    }
     return out;
 }
 

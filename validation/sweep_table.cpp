@@ -142,10 +142,17 @@ json sweep_table(const SweepPlan& plan, const std::string& dir, const shock::Dia
 std::string sweep_table_csv(const json& table) {
     std::string out;
     const auto& cols = table.at("columns");
-    for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_cell(cols[c]);
+    // Separator and cell appended one at a time: `"," + cell` trips GCC 12's -Wrestrict false positive.
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+        if (c) out += ',';
+        out += csv_cell(cols[c]);
+    }
     out += "\n";
     for (const auto& row : table.at("rows")) {
-        for (std::size_t c = 0; c < cols.size(); ++c) out += (c ? "," : "") + csv_cell(row.at(cols[c].get<std::string>()));
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            if (c) out += ',';
+            out += csv_cell(row.at(cols[c].get<std::string>()));
+        }
         out += "\n";
     }
     return out;

@@ -14,6 +14,7 @@
 #include "shock/scene.hpp"
 #include "validation/bench_accuracy.hpp"
 #include "validation/bench_continuum.hpp"
+#include "validation/bench_errors.hpp"
 #include "validation/bench_fidelity.hpp"
 #include "validation/bench_md.hpp"
 #include "validation/stress_md.hpp"
@@ -30,7 +31,8 @@ struct FidelityArgs {
 };
 
 void add_fidelity_options(CLI::App* cmd, FidelityArgs& f) {
-    cmd->add_option("--md-dir", f.md_dir, "fidelity: directory of the MD ensembles (reused when they hold the same scene)");
+    cmd->add_option("--md-dir", f.md_dir, "fidelity, errors: directory of the MD ensembles (reused when they hold the same "
+                                          "scene)");
     cmd->add_option("--variant", f.variants, "fidelity: a scene variant, KEY=VALUE[;KEY=VALUE...], run beside each scene "
                                              "itself (repeatable), e.g. --variant drive.gamma=2.5");
     cmd->add_option("--closure", f.closures, "fidelity: closure sets to map (default: every registered one)")->delimiter(',');
@@ -38,7 +40,7 @@ void add_fidelity_options(CLI::App* cmd, FidelityArgs& f) {
     cmd->add_option("--plate", f.plates, "fidelity: plate conditions (default: all)")->delimiter(',');
     cmd->add_option("--friction", f.frictions, "fidelity: friction models (default: all for frictional scenes, none for "
                                                "frictionless ones)")->delimiter(',');
-    cmd->add_option("--replicas", f.replicas, "fidelity: MD replicas per ensemble")->capture_default_str()->check(CLI::Range(2, 1000));
+    cmd->add_option("--replicas", f.replicas, "fidelity, errors: MD replicas per ensemble")->capture_default_str()->check(CLI::Range(2, 1000));
 }
 
 // bench fidelity: the map, printed and optionally kept as JSON.
@@ -96,20 +98,22 @@ struct BenchArgs {
 
 void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     add_fidelity_options(cmd, a.fid);
-    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, md-stress, continuum-stress or all (md, "
-                                    "continuum and accuracy; not the sweeps, not fidelity)")
-        ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "fidelity", "md-stress", "continuum-stress", "all"}))
+    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, errors, md-stress, continuum-stress or all "
+                                    "(md, continuum and accuracy; not the sweeps, not fidelity, not errors)")
+        ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "fidelity", "errors", "md-stress", "continuum-stress",
+                               "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", a.quick, "Short measurements (smoke test)");
     cmd->add_option("--case", a.cases, fmt::format("md: cases to run ({}); md-error, accuracy and continuum: scenes (default: both "
                                                    "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all)",
                                                    fmt::join(validation::md_bench_case_names(), ", ")));
-    cmd->add_option("--set", a.sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "
+    cmd->add_option("--set", a.sets, "md-error, errors: override a scene key in every scene; continuum: in every ladder run, not the "
                                      "reference; fidelity: in every continuum run, not the MD (repeatable)")->type_name("KEY=VALUE");
     cmd->add_option("--cycles", a.cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
-                                          "reference (default 5 10 20 40 80; --quick 2 4 8)")
+                                          "reference (default 5 10 20 40 80; --quick 2 4 8); errors: cycles averaged per "
+                                          "replica (default: the scene's cycles / --replicas)")
         ->delimiter(',');
-    cmd->add_option("--transient", a.transient, "md-error, accuracy: transient cycles per MD run (default: the scene's; --quick 2); "
+    cmd->add_option("--transient", a.transient, "md-error, accuracy, errors: transient cycles per MD run (default: the scene's; --quick 2); "
                                                 "continuum-stress: cycles before the sampled one (default 199; --quick 2)");
     cmd->add_option("--json", a.json_path, "continuum: also write the rows (for validation/report/plot_pareto.py); accuracy, all: "
                                            "also write the accuracy results (MD runs, continuum rows, the "
@@ -129,17 +133,18 @@ void add_bench_options(CLI::App* cmd, BenchArgs& a) {
 // Options given to a mode that does not read them are errors, before any benchmark runs.
 void check_bench_options(const BenchArgs& a) {
     const bool acc = a.what == "accuracy" || a.what == "all";
-    if (!a.json_path.empty() && !acc && a.what != "continuum" && a.what != "fidelity")
-        throw InputError("bench: --json is written by 'continuum', 'accuracy', 'fidelity' and 'all' only");
+    if (!a.json_path.empty() && !acc && a.what != "continuum" && a.what != "fidelity" && a.what != "errors")
+        throw InputError("bench: --json is written by 'continuum', 'accuracy', 'fidelity', 'errors' and 'all' only");
     const FidelityArgs& f = a.fid;
-    const bool f_opts = !f.md_dir.empty() || !f.variants.empty() || !f.closures.empty() || !f.restitutions.empty() ||
-                        !f.plates.empty() || !f.frictions.empty() || f.replicas != 4;
+    const bool f_opts = !f.variants.empty() || !f.closures.empty() || !f.restitutions.empty() || !f.plates.empty() ||
+                        !f.frictions.empty();
     if (f_opts && a.what != "fidelity")
-        throw InputError("bench: --md-dir, --variant, --closure, --restitution, --plate, --friction and --replicas apply to "
-                         "'fidelity' only");
+        throw InputError("bench: --variant, --closure, --restitution, --plate and --friction apply to 'fidelity' only");
+    if ((!f.md_dir.empty() || f.replicas != 4) && a.what != "fidelity" && a.what != "errors")
+        throw InputError("bench: --md-dir and --replicas apply to 'fidelity' and 'errors' only");
     if (!a.json_path.empty()) check_output_path(a.json_path, a.force); // before hours of benchmarks, not after
-    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity")
-        throw InputError("bench: --set applies to md-error, continuum and fidelity only (the continuum ladder of 'accuracy' "
+    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity" && a.what != "errors")
+        throw InputError("bench: --set applies to md-error, continuum, fidelity and errors only (the continuum ladder of 'accuracy' "
                          "runs the scenes as they are, so MD and continuum would differ)");
     const bool c_opts = !a.c_cells.empty() || !a.c_rtols.empty() || !a.c_backends.empty() || !a.c_limiters.empty() ||
                         a.c_ref_cells > 0 || !a.c_ref_dir.empty();
@@ -235,6 +240,27 @@ int run_continuum_stress(const BenchArgs& a, const std::function<void(const std:
     return 0;
 }
 
+// bench errors: two independent ensembles per scene against each other; fails when a field is outside the band.
+int run_errors(const BenchArgs& a, const std::function<void(const std::string&)>& log) {
+    validation::ErrorsOptions o;
+    if (!a.cases.empty()) o.scenes = a.cases;
+    for (const auto& kv : a.sets) o.overrides.push_back(parse_override(kv));
+    if (a.cycles.size() > 1) throw InputError("bench errors: --cycles takes one number (the averaged cycles per replica)");
+    if (!a.cycles.empty()) o.cycles = a.cycles.front();
+    if (a.quick) {
+        o.cycles = a.cycles.empty() ? 8 : o.cycles;
+        o.transient = 3;
+    }
+    if (a.transient >= 0) o.transient = a.transient;
+    o.replicas = a.fid.replicas;
+    o.md_dir = a.fid.md_dir;
+    o.log = log;
+    const auto r = validation::bench_errors(o);
+    fmt::print("{}", validation::format_bench_errors(r, o));
+    if (!a.json_path.empty()) write_json(a, validation::errors_json(r, o), "errors");
+    return r.pass() ? 0 : 1;
+}
+
 int run_bench(const BenchArgs& a) {
     auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     check_bench_options(a);
@@ -244,6 +270,7 @@ int run_bench(const BenchArgs& a) {
         if (!a.json_path.empty()) write_json(a, validation::fidelity_json(r), "fidelity");
         return 0;
     }
+    if (a.what == "errors") return run_errors(a, log);
     if (a.what == "md" || a.what == "all") {
         validation::MdBenchOptions o;
         o.cases = a.cases; // 'all': the same names are the accuracy benchmark's scenes
@@ -271,7 +298,8 @@ int run_bench(const BenchArgs& a) {
 Runner add_bench_command(CLI::App& app) {
     auto* cmd = app.add_subcommand("bench", "Benchmarks: MD collision rates and memory; continuum run time against error; MD "
                                             "statistical error against cycles (md-error); the cost of each engine at equal "
-                                            "accuracy (accuracy); every continuum model against the MD (fidelity); the "
+                                            "accuracy (accuracy); every continuum model against the MD (fidelity); the MD's "
+                                            "error bars, two independent ensembles against each other (errors); the "
                                             "stability sweeps (md-stress, continuum-stress)");
     auto a = std::make_shared<BenchArgs>();
     add_bench_options(cmd, *a);

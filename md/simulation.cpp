@@ -422,7 +422,9 @@ Profile simulate(const Scene& scene, const RunControl& control) {
     return simulate_world<true>(scene, cfg, control, w);
 }
 
-Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count) {
+namespace {
+
+std::vector<ReplicaResult> run_replicas_here(const Scene& scene, const RunControl& control, int first, int count) {
     if (first < 0 || count < 1) throw std::invalid_argument("md: simulate_replicas needs first >= 0 and count >= 1");
     if (control.checkpoint_every > 0 || !control.resume_path.empty())
         throw std::invalid_argument("md: simulate_replicas does not checkpoint or resume (use simulate under MPI)");
@@ -436,6 +438,34 @@ Profile simulate_replicas(const Scene& scene, const RunControl& control, int fir
         }
         parts.push_back(cfg.frictionless() ? run_replica<false>(scene, cfg, r, h) : run_replica<true>(scene, cfg, r, h));
     }
+    return parts;
+}
+
+} // namespace
+
+Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count) {
+    const std::vector<ReplicaResult> parts = run_replicas_here(scene, control, first, count);
+    const EngineConfig cfg = EngineConfig::from_scene(scene);
+    return merge(scene, cfg, !cfg.frictionless(), parts);
+}
+
+std::string simulate_replicas_raw(const Scene& scene, const RunControl& control, int first, int count) {
+    const std::vector<ReplicaResult> parts = run_replicas_here(scene, control, first, count);
+    ByteWriter w;
+    w.put(static_cast<std::uint32_t>(parts.size()));
+    for (const auto& p : parts) save_result(w, p);
+    return w.take();
+}
+
+Profile merge_replicas(const Scene& scene, const std::string& raw) {
+    const EngineConfig cfg = EngineConfig::from_scene(scene);
+    const SamplerGrid grid = make_grid(scene, cfg, !cfg.frictionless());
+    ByteReader r(raw);
+    const auto K = r.get<std::uint32_t>("replica count");
+    if (K < 1) throw std::runtime_error("md: raw replica results hold no replica");
+    std::vector<ReplicaResult> parts;
+    for (std::uint32_t k = 0; k < K; ++k) parts.push_back(load_result(r, grid));
+    if (r.left() != 0) throw std::runtime_error("md: trailing bytes after the raw replica results");
     return merge(scene, cfg, !cfg.frictionless(), parts);
 }
 

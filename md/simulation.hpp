@@ -41,6 +41,15 @@ Profile simulate(const Scene& scene, const RunControl& control);
 // MPI. Checkpointing is not offered here (control's checkpoint and resume fields must be empty).
 Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count);
 
+// The same replicas' raw results, as bit-exact bytes: every replica's per-block accumulators and
+// counters (u32 K, then each replica's result as simulation.cpp ships it between ranks). For studies
+// of the error bars (granshock bench errors keeps them, and derives the profile again from them when
+// the estimator changes, without running the MD). merge_replicas(scene, raw) is the profile
+// simulate_replicas returns, bitwise (timing stats aside); it throws std::runtime_error when `raw` is
+// truncated or was made with another sampling grid.
+std::string simulate_replicas_raw(const Scene& scene, const RunControl& control, int first, int count);
+Profile merge_replicas(const Scene& scene, const std::string& raw);
+
 // The seed of replica r: md.seed itself for r = 0 (a single run is the plain run), and for r > 0 the
 // splitmix64 output from the state md.seed XOR (r * 0xd1b54a32d192ed03).
 std::uint64_t replica_seed(std::uint64_t seed, int replica);

@@ -43,10 +43,16 @@ TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
     EXPECT_NE(r.out.find("--json"), std::string::npos) << r.out;
     r = run(std::string("bench accuracy ") + small_layer);
     EXPECT_EQ(r.code, 2) << r.out;
-    EXPECT_NE(r.out.find("--set applies to md-error, continuum and fidelity only"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--set applies to md-error, continuum, fidelity and errors only"), std::string::npos) << r.out;
     r = run("bench md --md-dir x");
     EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("apply to 'fidelity' and 'errors' only"), std::string::npos) << r.out;
+    r = run("bench errors --variant drive.gamma=2.5");
+    EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("apply to 'fidelity' only"), std::string::npos) << r.out;
+    r = run("bench errors --cycles 4,8");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find("--cycles takes one number"), std::string::npos) << r.out;
     r = run("bench fidelity --quick");
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("--md-dir is required"), std::string::npos) << r.out;

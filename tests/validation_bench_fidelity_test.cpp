@@ -3,11 +3,11 @@
 // names that are not registered are refused before any run.
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include <gtest/gtest.h>
 
 #include "scratch_dir.hpp"
+#include "small_layer_scene.hpp"
 #include "shock/errors.hpp"
 #include "validation/bench_fidelity.hpp"
 
@@ -17,18 +17,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 300 grains, 6 sigma x 6 sigma, frictionless: both engines in well under a second per run.
-std::string small_scene(const fs::path& dir) {
-    const fs::path p = dir / "small.toml";
-    std::ofstream(p) << "name = \"small\"\n[grains]\ncount = 300\n[box]\nlx = 6.0\nly = 6.0\n[drive]\ngamma = 3.0\n"
-                        "fstar = 0.3\n[grain_grain]\ne0 = 0.9\nmu = 0.0\nbeta0 = -1.0\n[grain_wall]\ne0 = 0.9\nmu = 0.0\n"
-                        "beta0 = -1.0\n[sampling]\nphases = 10\nbin_width = 0.5\ntransient_cycles = 3\ncycles = 4\n[md]\nseed = 5\n";
-    return p.string();
-}
-
 FidelityOptions options(const fs::path& dir) {
     FidelityOptions o;
-    o.scenes = {small_scene(dir)};
+    o.scenes = {granshock::testing::small_layer_scene(dir, false)};
     o.variants = {{}, {{"drive.gamma", "2.5"}}};
     o.md_dir = (dir / "md").string();
     o.md_replicas = 2;

@@ -1,5 +1,6 @@
 // The fidelity map: every registered continuum model against the MD, scene by scene (bench_fidelity.hpp).
 #include "validation/bench_fidelity.hpp"
+#include "validation/bench_files.hpp"
 #include "validation/json_number.hpp"
 
 #include <algorithm>
@@ -45,15 +46,6 @@ std::string label_of(const std::string& scene, const Overrides& variant) {
     std::string l = scene;
     for (const auto& [k, v] : variant) l += fmt::format(" {}={}", k, v);
     return l;
-}
-
-// A file-name form of a label: what is not a letter, digit, '.', '+' or '-' becomes '_'.
-std::string file_stem(const std::string& label) {
-    std::string s = label;
-    for (char& c : s)
-        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '+' || c == '-'))
-            c = '_';
-    return s;
 }
 
 // The MD ensemble of `s` (K replicas), from the cache when a file there holds this very scene.
@@ -273,17 +265,13 @@ std::string format_bench_fidelity(const FidelityResult& r) {
 }
 
 json fidelity_json(const FidelityResult& r) {
-    json doc;
-    doc["format"] = "granshock-bench-fidelity";
-    doc["format_version"] = 1;
-    doc["granshock_version"] = GRANSHOCK_VERSION;
-    doc["definitions"] = json{
+    json doc = bench_document("granshock-bench-fidelity", json{
         {"E_nu", "median over the MD's phases of int |nu_c - nu_md| dz / int nu_md dz, nu_md the MD's sphere-volume fraction"},
         {"E_T", "median over phases of int nu_md |T_c - T_md| dz / int nu_md T_md dz over the bins with nu_md >= 0.01, "
                 "nu_md the MD's centre count"},
         {"impact_diff", "impact phase, continuum minus MD (circular)"},
         {"peak_ratio", "cycle maximum of the plate pressure, continuum over MD"},
-        {"floor", "a second MD ensemble (other seeds) against the first, by the same measures"}};
+        {"floor", "a second MD ensemble (other seeds) against the first, by the same measures"}});
     json sc = json::array();
     for (const auto& s : r.scenes)
         sc.push_back(json{{"label", s.label},

@@ -12,10 +12,9 @@
 // Level l merges 2^l adjacent stored blocks into one group (the last group may hold fewer); a level is
 // used while it has at least `min_groups` groups, because the jackknife over g groups is itself
 // uncertain by about 1/sqrt(2 (g - 1)). Single values are too noisy to read a plateau from, so the
-// errors of a whole field (every phase and bin of nu, say) are pooled: ErrorPool sums each level's
-// errors and the field's errors are its level-0 errors times the largest pooled ratio over the levels
-// (never below 1). When the ratio still grows at the longest usable blocks, the plateau was not reached
-// and the errors are still too small; plateau() says so, and the run reports it.
+// ratios of the errors at a level to those at level 0 are pooled over neighbouring values (ErrorPool).
+// When the ratio still grows at the longest usable blocks, the plateau was not reached and the errors
+// are still too small; plateau() says so, and the run reports it.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -60,28 +59,42 @@ private:
     mutable std::vector<double> loo_; // scratch of estimate()
 };
 
-// The pooled errors of one field over its levels.
+// The errors of one field (every phase and bin of nu, say): each value's jackknife errors at every
+// level are kept, and once the field is complete, errors() scales each value's level-0 error by the
+// ratio of the honest level to level 0, pooled over the value's neighbourhood (docs/md-method.md,
+// "Error bars").
+//
+// The honest level is the replica level from Blocking::min_replicas replicas on (independent runs: it
+// sees every correlation, even a state a run keeps for longer than itself), else the longest level of
+// merged blocks. A single value's error at that level has only K - 1 (or 7) degrees of freedom, too
+// noisy to use alone; pooled over the whole field, the ratio is precise but wrong where the field is
+// unlike its average (the frictional bed's dense bins have ratios of 3-4, its dilute gas 1.0-1.2). So
+// the pool is local: the mean of the squared ratios over the values within `half_rows` rows (phases,
+// periodic) and `half_cols` columns (z bins) of the value. Squared ratios (variances) are pooled, not
+// errors, because a jackknife variance is unbiased where its square root is not; ratios, not sums,
+// because a sum is dominated by the values with the largest errors (a dilute bin's T).
+struct PoolShape {
+    int rows = 1, cols = 1;            // values are added row by row; rows are periodic (phases)
+    int half_rows = 0, half_cols = 0;  // the neighbourhood; -1: the whole dimension
+};
+
 class ErrorPool {
 public:
-    explicit ErrorPool(const Blocking& b);
-    // Values whose level-0 error is zero (no data, or a single group with data) are left out.
-    void add(const double* err) {
-        if (!(err[0] > 0)) return;
-        for (std::size_t l = 0; l < sum_.size(); ++l) sum_[l] += err[l];
-    }
-    int levels() const { return static_cast<int>(sum_.size()); }
-    // Pooled error of `level` relative to level 0 (1 when nothing was pooled). Errors, not variances,
-    // are pooled, and the mean of a jackknife error over G independent normal groups is c(G) times the
-    // true one, c(G) = sqrt(2 / (G - 1)) Gamma(G / 2) / Gamma((G - 1) / 2) (0.965 at G = 8): the ratio
-    // divides that bias out, so independent blocks give 1 at every level.
-    double ratio(int level) const {
-        const std::size_t l = static_cast<std::size_t>(level);
-        return sum_[0] > 0 ? (sum_[l] / bias_[l]) / (sum_[0] / bias_[0]) : 1.0;
-    }
-    // The factor the level-0 errors are multiplied by: the largest ratio, at least 1 (the replica
-    // level counts from Blocking::min_replicas replicas on).
-    double scale() const;
-    // The largest ratio over the levels of merged blocks (the replica level left out).
+    ErrorPool(const Blocking& b, const PoolShape& shape);
+    // The errors of the next value at every level (Blocking::estimate's err). Values whose level-0 error
+    // is zero (no data, or a single group with data) keep zero errors and pool nothing.
+    void add(const double* err);
+    int levels() const { return levels_; }
+    // The level whose ratio scales the errors (see above).
+    int honest_level() const { return replicas_ >= Blocking::min_replicas ? replica_ : merged_ - 1; }
+    // Every value's final error, in the order added: level-0 error times the local pooled ratio.
+    std::vector<double> errors() const;
+
+    // Diagnostics over the whole field. ratio(l): root mean square of err_l / err_0 over the values.
+    double ratio(int level) const;
+    // The whole field's ratio at the honest level (what a single factor would have been).
+    double scale() const { return ratio(honest_level()); }
+    // The largest ratio over the levels of merged blocks (at least 1; the replica level left out).
     double within_runs() const;
     // The replica level's ratio, or 0 without one.
     double between_replicas() const { return replica_ >= 0 ? ratio(replica_) : 0.0; }
@@ -92,8 +105,9 @@ public:
     std::string describe(const Blocking& b) const;
 
 private:
-    std::vector<double> sum_, bias_;
-    int replica_ = -1, replicas_ = 0;
+    PoolShape shape_;
+    int levels_ = 0, merged_ = 0, replica_ = -1, replicas_ = 0;
+    std::vector<double> err_; // [value][level]
 };
 
 template <class Sums, class Est>

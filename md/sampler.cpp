@@ -14,9 +14,14 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-// One field's values, their level-0 errors and the pool that scales them.
+// The neighbourhoods the errors' ratios are pooled over (md/blocking.hpp ErrorPool; measured with
+// `granshock bench errors`, docs/dev/decisions/0020-local-error-pools.md): phases x z bins for the
+// 2-D fields, phases for z_cm, fine phases for the plate pressure.
+constexpr int pool_half_phases = 1, pool_half_bins = 2, pool_half_fine_phases = 5, pool_half_zcm = -1;
+
+// One field's values and the pool that gives their errors.
 struct FieldErrors {
-    explicit FieldErrors(const Blocking& b) : pool(b), err(static_cast<std::size_t>(b.levels())) {}
+    FieldErrors(const Blocking& b, const PoolShape& shape) : pool(b, shape), err(static_cast<std::size_t>(b.levels())) {}
     ErrorPool pool;
     std::vector<double> err; // scratch: the errors of one value at every level
 };
@@ -44,7 +49,9 @@ void Sampler::fill(Profile& out) const {
     if (g_.spin) out.Theta = out.Theta_err = Field2(P, Z);
     else out.Theta = out.Theta_err = Field2();
 
-    FieldErrors e_nu(bl), e_nv(bl), e_w(bl), e_T(bl), e_th(bl), e_p(bl), e_z(bl);
+    const PoolShape field2{P, Z, pool_half_phases, pool_half_bins};
+    FieldErrors e_nu(bl, field2), e_nv(bl, field2), e_w(bl, field2), e_T(bl, field2), e_th(bl, field2),
+        e_p(bl, PoolShape{F, 1, pool_half_fine_phases, 0}), e_z(bl, PoolShape{P, 1, pool_half_zcm, 0});
     // Evaluate one estimator on per-block sums: value into v, level-0 error into e, pooled.
     auto run = [&](FieldErrors& fe, const auto* blocks, auto&& est, double& v, double& e) {
         v = bl.estimate(blocks, cycles_.data(), est, fe.err.data());
@@ -127,25 +134,22 @@ void Sampler::fill(Profile& out) const {
     }
     if (!g_.spin) out.rotational_energy.clear();
 
-    // Scale every field's errors by its pooled blocking ratio and say what was found.
-    auto scale = [](std::vector<double>& err, double f) {
-        for (double& e : err) e *= f;
-    };
-    const double f_nu = e_nu.pool.scale(), f_w = e_w.pool.scale(), f_T = e_T.pool.scale();
-    scale(out.nu_err.v, f_nu);
-    scale(out.nu_vol_err.v, e_nv.pool.scale());
-    out.stats["md_error_scale_nu_vol"] = e_nv.pool.scale();
-    scale(out.w_err.v, f_w);
-    scale(out.T_err.v, f_T);
-    scale(out.plate_pressure_err, e_p.pool.scale());
-    scale(out.z_cm_err, e_z.pool.scale());
+    // Every field's errors from its pool, and what was found.
+    out.nu_err.v = e_nu.pool.errors();
+    out.nu_vol_err.v = e_nv.pool.errors();
+    out.w_err.v = e_w.pool.errors();
+    out.T_err.v = e_T.pool.errors();
+    out.plate_pressure_err = e_p.pool.errors();
+    out.z_cm_err = e_z.pool.errors();
+    const double f_nu = e_nu.pool.scale();
     out.stats["md_error_scale_nu"] = f_nu;
-    out.stats["md_error_scale_w"] = f_w;
-    out.stats["md_error_scale_T"] = f_T;
+    out.stats["md_error_scale_nu_vol"] = e_nv.pool.scale();
+    out.stats["md_error_scale_w"] = e_w.pool.scale();
+    out.stats["md_error_scale_T"] = e_T.pool.scale();
     out.stats["md_error_scale_plate_pressure"] = e_p.pool.scale();
     out.stats["md_error_scale_z_cm"] = e_z.pool.scale();
     if (g_.spin) {
-        scale(out.Theta_err.v, e_th.pool.scale());
+        out.Theta_err.v = e_th.pool.errors();
         out.stats["md_error_scale_Theta"] = e_th.pool.scale();
     }
     out.stats["md_error_plateau"] = e_nu.pool.plateau() ? 1.0 : 0.0;
@@ -162,9 +166,11 @@ void Sampler::fill(Profile& out) const {
                             note.empty() ? "" : "; ", K, e_nu.pool.between_replicas(), e_nu.pool.within_runs());
     if (!note.empty()) {
         note += K >= Blocking::min_replicas
-                    ? fmt::format("; the errors use the replicas' spread (scale {:.2f})", f_nu)
-                    : fmt::format("; scaled by {:.2f}, the errors may still be too small: average more cycles, or run "
-                                  "at least {} replicas (--replicas or mpiexec -n K)", f_nu, Blocking::min_replicas);
+                    ? fmt::format("; the errors use the replicas' spread, pooled over neighbouring bins (nu: {:.2f} "
+                                  "times the short blocks' errors over the field)", f_nu)
+                    : fmt::format("; scaled by {:.2f} (over the field), the errors may still be too small: average more "
+                                  "cycles, or run at least {} replicas (--replicas or mpiexec -n K)", f_nu,
+                                  Blocking::min_replicas);
         out.stats_text["md_error_note"] = note;
     }
     out.stats_text["md_error_blocking_nu"] = e_nu.pool.describe(bl);

@@ -12,9 +12,10 @@
 // linear in the sums (nu, plate pressure, energies) this equals the usual spread of block means; for
 // ratio estimators (w, T, Theta, z_cm) it is the delta method's first order without its bias.
 // Bins where no grain was ever seen report 0 with error 0. Blocks of cycles are not independent when
-// the layer fluctuates slowly, so the jackknife is repeated on merged blocks and each field's errors
-// are scaled by its pooled blocking ratio (md/blocking.hpp); fill() writes the scales, whether the
-// errors reached their plateau and the ratio at each level to the profile's stats.
+// the layer fluctuates slowly, so the jackknife is repeated on merged blocks and by replica, and each
+// value's error is its short blocks' error times the honest level's ratio pooled over its neighbours
+// (md/blocking.hpp ErrorPool); fill() writes the field-wide ratios, whether the errors reached their
+// plateau and the ratio at each level to the profile's stats.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

@@ -457,8 +457,9 @@ std::string simulate_replicas_raw(const Scene& scene, const RunControl& control,
     return w.take();
 }
 
-Profile merge_replicas(const Scene& scene, const std::string& raw) {
-    const EngineConfig cfg = EngineConfig::from_scene(scene);
+namespace {
+
+std::vector<ReplicaResult> load_raw(const Scene& scene, const EngineConfig& cfg, const std::string& raw) {
     const SamplerGrid grid = make_grid(scene, cfg, !cfg.frictionless());
     ByteReader r(raw);
     const auto K = r.get<std::uint32_t>("replica count");
@@ -466,7 +467,38 @@ Profile merge_replicas(const Scene& scene, const std::string& raw) {
     std::vector<ReplicaResult> parts;
     for (std::uint32_t k = 0; k < K; ++k) parts.push_back(load_result(r, grid));
     if (r.left() != 0) throw std::runtime_error("md: trailing bytes after the raw replica results");
-    return merge(scene, cfg, !cfg.frictionless(), parts);
+    return parts;
+}
+
+} // namespace
+
+Profile merge_replicas(const Scene& scene, const std::string& raw) {
+    const EngineConfig cfg = EngineConfig::from_scene(scene);
+    return merge(scene, cfg, !cfg.frictionless(), load_raw(scene, cfg, raw));
+}
+
+std::vector<std::string> split_replicas(const Scene& scene, const std::string& raw) {
+    const EngineConfig cfg = EngineConfig::from_scene(scene);
+    std::vector<std::string> out;
+    for (const ReplicaResult& p : load_raw(scene, cfg, raw)) {
+        ByteWriter w;
+        w.put(std::uint32_t{1});
+        save_result(w, p);
+        out.push_back(w.take());
+    }
+    return out;
+}
+
+std::string join_replicas(const std::vector<std::string>& replicas) {
+    ByteWriter w;
+    w.put(static_cast<std::uint32_t>(replicas.size()));
+    std::string out = w.take();
+    for (const std::string& r : replicas) {
+        ByteReader head(r);
+        if (head.get<std::uint32_t>("replica count") != 1) throw std::runtime_error("md: join_replicas takes one replica per part");
+        out.append(r, 4, std::string::npos); // each part is one replica: its count (1) dropped
+    }
+    return out;
 }
 
 } // namespace granshock::md

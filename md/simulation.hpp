@@ -25,6 +25,8 @@
 // (OMPI_COMM_WORLD_SIZE, PMIX_RANK or PMI_SIZE in the environment); it is then finalised at exit,
 // or the job is aborted if this process failed (so that no rank waits forever on a failed partner).
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "shock/profile.hpp"
 #include "shock/run_control.hpp"
@@ -49,6 +51,11 @@ Profile simulate_replicas(const Scene& scene, const RunControl& control, int fir
 // truncated or was made with another sampling grid.
 std::string simulate_replicas_raw(const Scene& scene, const RunControl& control, int first, int count);
 Profile merge_replicas(const Scene& scene, const std::string& raw);
+// The raw results of each replica alone (in order), and an ensemble's raw results from such parts: any
+// replicas of one scene (other seeds included) make an ensemble, e.g. to split 2K independent replicas
+// into two ensembles of K in every way. Throws std::runtime_error like merge_replicas.
+std::vector<std::string> split_replicas(const Scene& scene, const std::string& raw);
+std::string join_replicas(const std::vector<std::string>& replicas);
 
 // The seed of replica r: md.seed itself for r = 0 (a single run is the plain run), and for r > 0 the
 // splitmix64 output from the state md.seed XOR (r * 0xd1b54a32d192ed03).

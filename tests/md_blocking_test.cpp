@@ -60,13 +60,16 @@ TEST(MdBlocking, LevelsMergeInPairsWhileEightGroupsRemain) {
 // bed's ordering in the MD): short blocks cannot see it, the replica level does, and from 4 replicas on the
 // scale uses it. Offsets of variance 1 and block noise of variance 1, B blocks per replica: level 0 sees a
 // block variance of 1 + (K - 1)/K over K B blocks, the replica level a variance of 1 + 1/B over K means,
-// so the ratio is sqrt((1 + 1/B) B / (2 - 1/K)): 6.58 for K = 2 and 5.89 for K = 8 at B = 64 (pooled over
-// 500 independent values; the tolerance of 5 % is 3 sigma of the K = 2 case's one degree of freedom each).
+// so the ratio of the mean variances is (1 + 1/B) B / (2 - 1/K): 5.89^2 for K = 8 at B = 64 (2000
+// independent values; 5 %). The pool averages squared ratios value by value, and with 2 replicas (one
+// degree of freedom) a value's level-0 error holds the same offsets as its replica error, so the two
+// move together and the mean ratio falls below the ratio of means (measured 5.65 against 6.58): 2
+// replicas are reported, never used (Blocking::min_replicas).
 TEST(MdBlocking, ReplicasThatKeepTheirOwnStateWidenTheErrors) {
-    const int B = 64, values = 500;
+    const int B = 64, values = 2000;
     for (int K : {2, 8}) {
         const Blocking bl(K * B, std::vector<int>(static_cast<std::size_t>(K), B));
-        ErrorPool pool(bl);
+        ErrorPool pool(bl, PoolShape{values, 1, -1, 0});
         Rng rng(21);
         std::vector<double> x(static_cast<std::size_t>(K * B)), err(static_cast<std::size_t>(bl.levels()));
         std::vector<int> cycles(static_cast<std::size_t>(K * B), 1);
@@ -79,13 +82,14 @@ TEST(MdBlocking, ReplicasThatKeepTheirOwnStateWidenTheErrors) {
             pool.add(err.data());
         }
         const double want = std::sqrt((1.0 + 1.0 / B) * B / (2.0 - 1.0 / K));
-        EXPECT_NEAR(pool.between_replicas(), want, 0.05 * want) << K << " replicas";
+        if (K == 8) EXPECT_NEAR(pool.between_replicas(), want, 0.05 * want) << pool.describe(bl);
+        else EXPECT_GT(pool.between_replicas(), 0.8 * want) << pool.describe(bl);
         // Measured: 128 blocks 1.00, 64: 1.13, 32: 1.34, 16: 1.69, 8: 2.29, replicas 2: 6.58. With 8 replicas
         // the coarsest merged level is the replica grouping itself and agrees.
         if (K == 2) EXPECT_GT(pool.between_replicas(), 2.0 * pool.within_runs());
         else EXPECT_DOUBLE_EQ(pool.within_runs(), pool.between_replicas());
         if (K >= Blocking::min_replicas) EXPECT_EQ(pool.scale(), pool.between_replicas());
-        else EXPECT_EQ(pool.scale(), pool.within_runs());
+        else EXPECT_EQ(pool.scale(), pool.ratio(bl.merged_levels() - 1));
         EXPECT_NE(pool.describe(bl).find(fmt::format("replicas {}: ", K)), std::string::npos) << pool.describe(bl);
     }
 }
@@ -133,7 +137,7 @@ TEST(MdBlocking, NoDataGivesZeroAndASingleGroupNoError) {
 
 // Many values of one field, each a series of B block means. Independent blocks: the pooled ratio stays
 // 1 at every level (its noise, pooled over 4000 values with 8 groups at the coarsest level, is about
-// 0.27 / sqrt(4000) = 0.4 %; the tolerance is 1.5 %, and 3 % for the scale, a maximum over levels).
+// 0.27 / sqrt(4000) = 0.4 %; the tolerance is 1.5 %, and 3 % for the scale, the coarsest level's ratio).
 // AR(1) blocks with correlation rho: the variance of a
 // mean of m consecutive blocks, relative to independent ones, is the statistical inefficiency
 //     s(m) = (1 + rho) / (1 - rho) - 2 rho (1 - rho^m) / (m (1 - rho)^2),
@@ -154,7 +158,7 @@ double expected_ratio(double rho, int B, int m) {
         for (int b = 0; b < G; ++b) var_mean += gamma_of_sums(std::abs(a - b));
     var_mean /= static_cast<double>(G) * G;
     const double e_s2 = (gamma_of_sums(0) - var_mean) * G / (G - 1.0); // E of the sample variance
-    return std::sqrt(e_s2 / G) / m; // the error of the mean of blocks (ErrorPool divides out sqrt's bias)
+    return std::sqrt(e_s2 / G) / m; // the root of the expected variance of the mean of blocks
 }
 
 TEST(MdBlocking, PooledScaleOnIndependentAndCorrelatedBlocks) {
@@ -163,7 +167,7 @@ TEST(MdBlocking, PooledScaleOnIndependentAndCorrelatedBlocks) {
     std::vector<int> cycles(B, 1);
     for (double rho : {0.0, 0.8}) {
         Rng rng(rho > 0 ? 17 : 5);
-        ErrorPool pool(bl);
+        ErrorPool pool(bl, PoolShape{values, 1, -1, 0});
         std::vector<double> x(B), err(static_cast<std::size_t>(bl.levels()));
         for (int v = 0; v < values; ++v) {
             double a = normal(rng);
@@ -174,10 +178,15 @@ TEST(MdBlocking, PooledScaleOnIndependentAndCorrelatedBlocks) {
             bl.estimate(x.data(), cycles.data(), mean_of, err.data());
             pool.add(err.data());
         }
+        // Independent blocks: the ratio of mean variances, to 1.5 %. Correlated ones: a value's level-0
+        // error then has few effective degrees of freedom (about 14 of 63 at rho = 0.8), and the mean of
+        // squared ratios, which weights every value alike, falls a little below the ratio of mean variances
+        // (measured 1.8 % and 3.3 % at the two coarsest levels): 5 % below, 1.5 % above.
         for (int l = 1; l < bl.levels(); ++l) {
             const int m = 1 << l;
             const double want = expected_ratio(rho, B, m) / expected_ratio(rho, B, 1);
-            EXPECT_NEAR(pool.ratio(l), want, 0.015 * want) << "rho " << rho << " level " << l;
+            EXPECT_LT(pool.ratio(l), 1.015 * want) << "rho " << rho << " level " << l;
+            EXPECT_GT(pool.ratio(l), (rho > 0 ? 0.95 : 0.985) * want) << "rho " << rho << " level " << l;
         }
         if (rho == 0.0) {
             EXPECT_LT(pool.scale(), 1.03);
@@ -229,4 +238,41 @@ TEST(MdBlocking, SamplerScalesErrorsOfASlowlyDriftingLayer) {
     EXPECT_LT(ps.stats.at("md_error_scale_z_cm"), 1.4);
     EXPECT_NE(pd.stats_text.at("md_error_blocking_nu").find("64 blocks: 1.00"), std::string::npos)
         << pd.stats_text.at("md_error_blocking_nu");
+}
+
+// The pool is local: a field whose left half has honest errors equal to its level-0 errors and whose
+// right half has three times them keeps each half's own ratio, and only the values whose neighbourhood
+// (one row and one column either side, rows periodic) spans both halves mix them. A value without a
+// level-0 error keeps zero and pools nothing.
+TEST(MdBlocking, ErrorsArePooledOverTheNeighbourhoodOnly) {
+    const Blocking bl(64, {16, 16, 16, 16}); // 64, 32, 16, 8 blocks, replicas 4: the honest level is the replicas'
+    const int R = 4, C = 6;
+    ErrorPool pool(bl, PoolShape{R, C, 1, 1});
+    ASSERT_EQ(pool.honest_level(), bl.replica_level());
+    std::vector<double> err(static_cast<std::size_t>(bl.levels()));
+    for (int r = 0; r < R; ++r)
+        for (int c = 0; c < C; ++c) {
+            const bool none = r == 2 && c == 5;
+            std::fill(err.begin(), err.end(), none ? 0.0 : 0.5 * (1 + r));
+            err[static_cast<std::size_t>(bl.replica_level())] = none ? 0.0 : 0.5 * (1 + r) * (c < 3 ? 1.0 : 3.0);
+            pool.add(err.data());
+        }
+    EXPECT_THROW(pool.add(err.data()), std::logic_error);
+    const std::vector<double> e = pool.errors();
+    ASSERT_EQ(e.size(), static_cast<std::size_t>(R * C));
+    for (int r = 0; r < R; ++r) {
+        const double e0 = 0.5 * (1 + r);
+        auto at = [&](int c) { return e[static_cast<std::size_t>(r * C + c)]; };
+        EXPECT_NEAR(at(0), e0, 1e-14);
+        EXPECT_NEAR(at(1), e0, 1e-14);
+        EXPECT_NEAR(at(2), e0 * std::sqrt(11.0 / 3.0), 1e-14); // (1 + 1 + 9) / 3 in each of 3 rows
+        // Column 3 sees columns 2-4; column 4 sees 3-5, all of ratio 3 (the value without an error is left out).
+        EXPECT_NEAR(at(3), e0 * std::sqrt((3 * 1 + 6 * 9) / 9.0), 1e-14);
+        EXPECT_NEAR(at(4), e0 * 3.0, 1e-14);
+        if (r == 2) EXPECT_EQ(at(5), 0.0);
+        else EXPECT_NEAR(at(5), e0 * 3.0, 1e-14);
+    }
+    // The whole field's ratio is the root mean square of the 23 values' ratios.
+    EXPECT_NEAR(pool.scale(), std::sqrt((12 * 1.0 + 11 * 9.0) / 23), 1e-14);
+    EXPECT_EQ(pool.ratio(0), 1.0);
 }

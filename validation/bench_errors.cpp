@@ -72,8 +72,8 @@ void write_cached(const fs::path& path, const std::string& scene, int K, const s
     out.commit();
 }
 
-// One ensemble's profile, its MD run taken from the cache when there.
-Profile ensemble(const Scene& s, const ErrorsOptions& opt, const std::string& path, double& wall) {
+// One ensemble's raw results, its MD run taken from the cache when there.
+std::string ensemble(const Scene& s, const ErrorsOptions& opt, const std::string& path, double& wall) {
     const std::string want = effective_toml(s);
     std::string raw = path.empty() ? std::string() : read_cached(path, want, opt.replicas);
     if (!raw.empty()) {
@@ -86,14 +86,64 @@ Profile ensemble(const Scene& s, const ErrorsOptions& opt, const std::string& pa
         wall += timer.wall();
         if (!path.empty()) write_cached(path, want, opt.replicas, raw);
     }
-    return md::merge_replicas(s, raw);
+    return raw;
+}
+
+// The balanced splits of 2K replicas into two sets of K, as bit masks of the first set (which always
+// holds replica 0, so that a split and its mirror count once): all of them, or `most` spread evenly over
+// the enumeration. The given pair (the first K replicas against the others) is always the first.
+std::vector<std::uint64_t> balanced_splits(int K, int most) {
+    std::vector<std::uint64_t> all;
+    const int n = 2 * K;
+    for (std::uint64_t m = 1; m < (std::uint64_t{1} << n); m += 2)
+        if (__builtin_popcountll(m) == K) all.push_back(m);
+    const std::uint64_t given = (std::uint64_t{1} << K) - 1;
+    std::vector<std::uint64_t> out{given};
+    const double step = all.size() > static_cast<std::size_t>(most) ? static_cast<double>(all.size()) / most : 1.0;
+    for (double x = 0; out.size() < static_cast<std::size_t>(most) && x < static_cast<double>(all.size()); x += step) {
+        const std::uint64_t m = all[static_cast<std::size_t>(x)];
+        if (m != given) out.push_back(m);
+    }
+    return out;
+}
+
+// Every field's agreement over the splits of the two ensembles' replicas, into the given pair's rows.
+int add_splits(const Scene& s, const std::string& raw_a, const std::string& raw_b, const ErrorsOptions& opt,
+               std::vector<FieldAgreement>& fields) {
+    std::vector<std::string> reps = md::split_replicas(s, raw_a);
+    for (auto& r : md::split_replicas(s, raw_b)) reps.push_back(std::move(r));
+    const int K = opt.replicas;
+    const std::vector<std::uint64_t> splits = balanced_splits(K, std::max(1, opt.max_splits));
+    std::vector<double> sum2(fields.size(), 0.0);
+    std::vector<int> n(fields.size(), 0);
+    for (std::size_t f = 0; f < fields.size(); ++f) fields[f].split_min = fields[f].split_max = nan;
+    for (const std::uint64_t m : splits) {
+        std::vector<std::string> one, two;
+        for (int i = 0; i < 2 * K; ++i) ((m >> i) & 1 ? one : two).push_back(reps[static_cast<std::size_t>(i)]);
+        const auto f = error_agreement(md::merge_replicas(s, md::join_replicas(one)), md::merge_replicas(s, md::join_replicas(two)),
+                                       opt.nu_min, opt.low, opt.high);
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+            const double r = f[i].rms;
+            if (!std::isfinite(r)) continue;
+            sum2[i] += r * r;
+            ++n[i];
+            fields[i].split_min = n[i] == 1 ? r : std::min(fields[i].split_min, r);
+            fields[i].split_max = n[i] == 1 ? r : std::max(fields[i].split_max, r);
+        }
+    }
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+        FieldAgreement& a = fields[i];
+        a.split_rms = n[i] > 0 ? std::sqrt(sum2[i] / n[i]) : nan;
+        a.split_pass = n[i] > 0 && a.split_rms >= opt.low && a.split_rms <= opt.high;
+    }
+    return static_cast<int>(splits.size());
 }
 
 } // namespace
 
 bool ErrorsScene::pass() const {
     for (const auto& f : fields)
-        if (!f.pass) return false;
+        if (!f.split_pass) return false;
     return !fields.empty();
 }
 
@@ -148,7 +198,7 @@ std::vector<FieldAgreement> error_agreement(const Profile& a, const Profile& b, 
 }
 
 ErrorsResult bench_errors(const ErrorsOptions& opt) {
-    if (opt.replicas < 2) throw InputError("bench errors: the ensembles need at least 2 replicas");
+    if (opt.replicas < 2 || opt.replicas > 31) throw InputError("bench errors: the ensembles need 2 to 31 replicas");
     // Every scene is loaded before the first run: a typo in the last one must not cost the MD runs.
     std::vector<std::pair<Scene, Scene>> plan;
     for (const auto& name : opt.scenes) {
@@ -179,9 +229,13 @@ ErrorsResult bench_errors(const ErrorsOptions& opt) {
             e.path_a = (fs::path(opt.md_dir) / fmt::format("{}-seed{}.raw", stem, e.seed_a)).string();
             e.path_b = (fs::path(opt.md_dir) / fmt::format("{}-seed{}.raw", stem, e.seed_b)).string();
         }
-        e.a = ensemble(sa, opt, e.path_a, e.wall_seconds);
-        e.b = ensemble(sb, opt, e.path_b, e.wall_seconds);
+        const std::string raw_a = ensemble(sa, opt, e.path_a, e.wall_seconds);
+        const std::string raw_b = ensemble(sb, opt, e.path_b, e.wall_seconds);
+        e.a = md::merge_replicas(sa, raw_a);
+        e.b = md::merge_replicas(sb, raw_b);
         e.fields = error_agreement(e.a, e.b, opt.nu_min, opt.low, opt.high);
+        if (opt.log) opt.log(fmt::format("bench errors: {}: the splits of the {} replicas", e.label, 2 * opt.replicas));
+        e.splits = add_splits(sa, raw_a, raw_b, opt, e.fields);
         r.scenes.push_back(std::move(e));
     }
     return r;
@@ -189,13 +243,18 @@ ErrorsResult bench_errors(const ErrorsOptions& opt) {
 
 std::string format_bench_errors(const ErrorsResult& r, const ErrorsOptions& opt) {
     std::string s = fmt::format("MD error bars: z-score RMS between two independent {}-replica ensembles (target {}-{}; 2-D "
-                                "fields over bins with nu > {})\n",
-                                opt.replicas, opt.low, opt.high, opt.nu_min);
+                                "fields over bins with nu > {}); the verdict is on the RMS over the splits of both "
+                                "ensembles' replicas into two of {}\n",
+                                opt.replicas, opt.low, opt.high, opt.nu_min, opt.replicas);
     for (const auto& sc : r.scenes) {
-        s += fmt::format("\n{} (seeds {} and {})\n  {:<16} {:>7} {:>8} {:>8}  verdict\n", sc.label, sc.seed_a, sc.seed_b, "field",
-                         "values", "z RMS", "max |z|");
+        s += fmt::format("\n{} (seeds {} and {}; {} splits of their {} replicas)\n  {:<16} {:>7} {:>8} {:>8} {:>6} {:>10} "
+                         "{:>13}  verdict\n",
+                         sc.label, sc.seed_a, sc.seed_b, sc.splits, 2 * opt.replicas, "field", "values", "pair RMS", "max |z|", "",
+                         "splits RMS", "range");
         for (const auto& f : sc.fields)
-            s += fmt::format("  {:<16} {:>7} {:>8.2f} {:>8.2f}  {}\n", f.field, f.values, f.rms, f.max_abs, f.pass ? "pass" : "FAIL");
+            s += fmt::format("  {:<16} {:>7} {:>8.2f} {:>8.2f} {:>6} {:>10.2f} {:>6.2f}-{:<6.2f}  {}\n", f.field, f.values, f.rms,
+                             f.max_abs, f.pass ? "(in)" : "(out)", f.split_rms, f.split_min, f.split_max,
+                             f.split_pass ? "pass" : "FAIL");
     }
     s += fmt::format("\n{}\n", r.pass() ? "every field within the band" : "some fields outside the band");
     return s;
@@ -205,7 +264,9 @@ json errors_json(const ErrorsResult& r, const ErrorsOptions& opt) {
     json doc = bench_document("granshock-bench-errors", json{
         {"rms", "root mean square over the counted values of (a - b) / sqrt(err_a^2 + err_b^2), a and b the two ensembles"},
         {"values", "2-D fields: bins where the ensembles' mean nu exceeds nu_min; plate_pressure, z_cm: phases with a nonzero "
-                   "error"}});
+                   "error"},
+        {"split_rms", "sqrt of the mean of rms^2 over the balanced splits of both ensembles' 2K replicas into two ensembles "
+                      "of K (split_min, split_max: the range of rms); the verdict"}});
     doc["replicas"] = opt.replicas;
     doc["nu_min"] = opt.nu_min;
     doc["band"] = json::array({opt.low, opt.high});
@@ -217,13 +278,18 @@ json errors_json(const ErrorsResult& r, const ErrorsOptions& opt) {
                                   {"values", f.values},
                                   {"rms", json_number(f.rms)},
                                   {"max_abs", json_number(f.max_abs)},
-                                  {"pass", f.pass}});
+                                  {"in_band", f.pass},
+                                  {"split_rms", json_number(f.split_rms)},
+                                  {"split_min", json_number(f.split_min)},
+                                  {"split_max", json_number(f.split_max)},
+                                  {"pass", f.split_pass}});
         sc.push_back(json{{"label", s.label},
                           {"seed_a", s.seed_a},
                           {"seed_b", s.seed_b},
                           {"cache_a", s.path_a},
                           {"cache_b", s.path_b},
                           {"md_wall_seconds", json_number(s.wall_seconds)},
+                          {"splits", s.splits},
                           {"pass", s.pass()},
                           {"fields", fields}});
     }

@@ -82,92 +82,97 @@ int write_failure(int err) {
     return 1;
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
-    using namespace granshock;
+// The command line: every subcommand with the function that runs it once parsed.
+struct Commands {
     CLI::App app{"granshock: shock waves in vertically oscillated granular layers, by event-driven MD and by "
                  "Jenkins-Richman granular hydrodynamics, side by side."};
-    app.require_subcommand(1);
-    app.set_version_flag("--version", "granshock " GRANSHOCK_VERSION);
-    std::map<CLI::App*, cli::Runner> runners;
-    auto reg = [&](cli::Runner (*add)(CLI::App&)) {
-        cli::Runner r = add(app);
-        auto after = app.get_subcommands({});
-        runners[after.back()] = std::move(r);
-    };
-    reg(cli::add_scene_command);
-    reg(cli::add_md_command);
-    reg(cli::add_continuum_command);
-    reg(cli::add_run_command);
-    reg(cli::add_sweep_command);
-    reg(cli::add_compare_command);
-    reg(cli::add_check_command);
-    reg(cli::add_bench_command);
+    std::map<CLI::App*, granshock::cli::Runner> runners;
+    std::vector<std::string> names; // in the order registered
+    std::string list;               // "scene, md, ..." for messages
+};
 
-    std::vector<std::string> names;
-    for (auto* sub : app.get_subcommands({})) names.push_back(sub->get_name());
-    std::string list;
-    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    // No arguments: a short usage. A first word that is no subcommand: say so, and which there are
-    // (CLI11 would only say that a subcommand is required).
+void add_commands(Commands& c) {
+    using namespace granshock;
+    c.app.require_subcommand(1);
+    c.app.set_version_flag("--version", "granshock " GRANSHOCK_VERSION);
+    for (auto add : {cli::add_scene_command, cli::add_md_command, cli::add_continuum_command, cli::add_run_command,
+                     cli::add_sweep_command, cli::add_compare_command, cli::add_check_command, cli::add_bench_command}) {
+        cli::Runner r = add(c.app);
+        c.runners[c.app.get_subcommands({}).back()] = std::move(r);
+    }
+    for (auto* sub : c.app.get_subcommands({})) {
+        c.names.push_back(sub->get_name());
+        if (!c.list.empty()) c.list += ", ";
+        c.list += sub->get_name();
+    }
+}
+
+// No arguments: a short usage. A first word that is no subcommand: say so, and which there are (CLI11
+// would only say that a subcommand is required). The exit code, or -1 to go on.
+int refuse_missing_subcommand(const Commands& c, int argc, char** argv) {
     if (argc < 2) {
         if (process_rank() == 0)
             std::fprintf(stderr,
                          "usage: granshock SUBCOMMAND [OPTIONS]\n"
                          "subcommands: %s\n"
                          "granshock --help describes them; granshock SUBCOMMAND --help lists a subcommand's options\n",
-                         list.c_str());
+                         c.list.c_str());
         return 2;
     }
-    if (const std::string first = argv[1]; !first.empty() && first[0] != '-' &&
-                                           std::find(names.begin(), names.end(), first) == names.end()) {
-        std::string hint;
-        std::size_t best = 3;
-        for (const auto& n : names)
-            if (const std::size_t d = edit_distance(first, n); d < best) {
-                best = d;
-                hint = fmt::format(" (did you mean '{}'?)", n);
-            }
-        say_error(fmt::format("unknown subcommand '{}'{}; the subcommands are {} (granshock --help describes them)",
-                              shown(first), hint, list));
-        return 2;
-    }
+    const std::string first = argv[1];
+    if (first.empty() || first[0] == '-' || std::find(c.names.begin(), c.names.end(), first) != c.names.end()) return -1;
+    std::string hint;
+    std::size_t best = 3;
+    for (const auto& n : c.names)
+        if (const std::size_t d = granshock::edit_distance(first, n); d < best) {
+            best = d;
+            hint = fmt::format(" (did you mean '{}'?)", n);
+        }
+    say_error(fmt::format("unknown subcommand '{}'{}; the subcommands are {} (granshock --help describes them)",
+                          shown(first), hint, c.list));
+    return 2;
+}
 
+// Parses the arguments. The exit code (help and version printed, or a parse error said), or -1 to go on.
+int parse_arguments(Commands& c, int argc, char** argv) {
+    auto printed = [&](const CLI::Error& e) {
+        const int code = c.app.exit(e);
+        if (const int err = stdout_error()) return write_failure(err);
+        return code;
+    };
     try {
-        app.parse(argc, argv);
+        c.app.parse(argc, argv);
+        return -1;
     } catch (const CLI::CallForHelp& e) {
-        const int code = app.exit(e);
-        if (const int err = stdout_error()) return write_failure(err);
-        return code;
+        return printed(e);
     } catch (const CLI::CallForAllHelp& e) {
-        const int code = app.exit(e);
-        if (const int err = stdout_error()) return write_failure(err);
-        return code;
+        return printed(e);
     } catch (const CLI::CallForVersion& e) {
-        const int code = app.exit(e);
-        if (const int err = stdout_error()) return write_failure(err);
-        return code;
+        return printed(e);
     } catch (const CLI::ParseError& e) {
-        if (app.get_subcommands().empty()) // e.g. `granshock --bogus`: no subcommand was reached
+        if (c.app.get_subcommands().empty()) // e.g. `granshock --bogus`: no subcommand was reached
             say_error(fmt::format("{}; the subcommands are {} (granshock --help describes them)",
                                   argv[1][0] == '-' ? fmt::format("unknown option '{}' before the subcommand",
                                                                   shown(argv[1]))
                                                     : std::string(e.what()),
-                                  list));
+                                  c.list));
         else
             say_error(e.what());
         return 2;
     }
+}
+
+// Runs the chosen subcommand and maps what it throws to one message and the exit code.
+int run_subcommand(const Commands& c) {
     try {
-        for (auto* sub : app.get_subcommands())
-            if (auto it = runners.find(sub); it != runners.end()) {
+        for (auto* sub : c.app.get_subcommands())
+            if (auto it = c.runners.find(sub); it != c.runners.end()) {
                 const int code = it->second();
                 if (const int err = stdout_error()) return write_failure(err);
                 return code;
             }
         return 2;
-    } catch (const InputError& e) {
+    } catch (const granshock::InputError& e) {
         // One line per problem, each marked, so a scene with three bad values says three things.
         std::string msg = e.what();
         std::size_t pos = 0;
@@ -188,4 +193,14 @@ int main(int argc, char** argv) {
         say_failure(e.what());
         return 1;
     }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Commands commands;
+    add_commands(commands);
+    if (const int code = refuse_missing_subcommand(commands, argc, argv); code >= 0) return code;
+    if (const int code = parse_arguments(commands, argc, argv); code >= 0) return code;
+    return run_subcommand(commands);
 }

@@ -12,6 +12,7 @@
 
 #include "continuum/friction.hpp"
 #include "continuum/garzo_dufty.hpp"
+#include "continuum/named_registry.hpp"
 #include "continuum/restitution.hpp"
 #include "shock/scene.hpp"
 
@@ -83,33 +84,12 @@ TransportSet make_enskog() { return {"enskog", false, true}; }
 // Garzo & Dufty (1999): inelastic Enskog transport, inelastic pressure, full kinetic parts.
 TransportSet make_garzo_dufty() { return {"garzo-dufty", false, true, TransportModel::garzo_dufty}; }
 
-const std::map<std::string, std::function<TransportSet()>>& closure_sets() {
-    static const std::map<std::string, std::function<TransportSet()>> m = {
-        {"bougie", make_bougie},
-        {"enskog", make_enskog},
-        {"garzo-dufty", make_garzo_dufty},
-    };
-    return m;
-}
-
-template <class Map>
-std::vector<std::string> keys_of(const Map& m) {
-    std::vector<std::string> k;
-    for (const auto& kv : m) k.push_back(kv.first);
-    return k;
-}
-
-template <class Map>
-[[noreturn]] void throw_unknown(const char* key, const std::string& value, const Map& m) {
-    std::ostringstream os;
-    os << "continuum." << key << " = \"" << value << "\" is not a registered " << key
-       << "; allowed: ";
-    bool first = true;
-    for (const auto& kv : m) {
-        os << (first ? "" : ", ") << '"' << kv.first << '"';
-        first = false;
-    }
-    throw std::invalid_argument(os.str());
+const NamedRegistry<std::function<TransportSet()>>& closure_sets() {
+    static const NamedRegistry<std::function<TransportSet()>> r("continuum.closure", "closure set",
+                                                                {{"bougie", make_bougie},
+                                                                 {"enskog", make_enskog},
+                                                                 {"garzo-dufty", make_garzo_dufty}});
+    return r;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -319,16 +299,13 @@ double dg0_dnu(double nu) {
 }
 
 std::unique_ptr<Closure> make_closure(const Scene& scene) {
-    const auto& sets = closure_sets();
-    const auto it = sets.find(scene.continuum.closure);
-    if (it == sets.end()) throw_unknown("closure", scene.continuum.closure, sets);
-    TransportSet set = it->second();
+    TransportSet set = closure_sets().at(scene.continuum.closure)();
     if (set.model == TransportModel::garzo_dufty)
         return std::make_unique<GarzoDuftyClosure>(std::move(set), make_cooling_model(scene));
     return std::make_unique<JenkinsRichmanClosure>(std::move(set), make_cooling_model(scene));
 }
 
-std::vector<std::string> closure_set_names() { return keys_of(closure_sets()); }
+std::vector<std::string> closure_set_names() { return closure_sets().names(); }
 
 } // namespace continuum
 } // namespace granshock

@@ -3,6 +3,7 @@
 #include "continuum/friction.hpp"
 
 #include "continuum/closures.hpp"
+#include "continuum/named_registry.hpp"
 #include "continuum/quadrature.hpp"
 #include "continuum/table.hpp"
 
@@ -412,8 +413,8 @@ private:
 using FrictionFactory = std::function<std::unique_ptr<CoolingModel>(
     const Scene&, std::unique_ptr<RestitutionLaw>, std::unique_ptr<RestitutionLaw>)>;
 
-const std::map<std::string, FrictionFactory>& friction_models() {
-    static const std::map<std::string, FrictionFactory> m = {
+const NamedRegistry<FrictionFactory>& friction_models() {
+    static const NamedRegistry<FrictionFactory> r("continuum.friction", "friction model", {
         {"none",
          [](const Scene&, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
              -> std::unique_ptr<CoolingModel> { return std::make_unique<NoFriction>(std::move(gg), std::move(gw)); }},
@@ -427,38 +428,22 @@ const std::map<std::string, FrictionFactory>& friction_models() {
              -> std::unique_ptr<CoolingModel> {
              return std::make_unique<TwoTemperature>(s, std::move(gg), std::move(gw));
          }},
-    };
-    return m;
+    });
+    return r;
 }
 
 } // namespace
 
 std::unique_ptr<CoolingModel> make_cooling_model(const Scene& scene) {
-    const auto& m = friction_models();
-    const auto it = m.find(scene.continuum.friction);
-    if (it == m.end()) {
-        std::ostringstream os;
-        os << "continuum.friction = \"" << scene.continuum.friction
-           << "\" is not a registered friction model; allowed: ";
-        bool first = true;
-        for (const auto& kv : m) {
-            os << (first ? "" : ", ") << '"' << kv.first << '"';
-            first = false;
-        }
-        throw std::invalid_argument(os.str());
-    }
+    const FrictionFactory& make = friction_models().at(scene.continuum.friction);
     check_params(scene.grain_grain, "grain_grain");
     check_params(scene.grain_wall, "grain_wall");
     auto gg = make_restitution_law(scene.continuum.restitution, scene.grain_grain.e0);
     auto gw = make_restitution_law(scene.continuum.restitution, scene.grain_wall.e0);
-    return it->second(scene, std::move(gg), std::move(gw));
+    return make(scene, std::move(gg), std::move(gw));
 }
 
-std::vector<std::string> friction_model_names() {
-    std::vector<std::string> k;
-    for (const auto& kv : friction_models()) k.push_back(kv.first);
-    return k;
-}
+std::vector<std::string> friction_model_names() { return friction_models().names(); }
 
 } // namespace continuum
 } // namespace granshock

@@ -1,6 +1,8 @@
 #pragma once
-// A table of named alternatives (integrators, grids, ...): scenes choose them by name, code may add
-// more, and an unknown name is one error that lists the known ones.
+// A table of named alternatives: every named choice of the continuum (closure sets, restitution laws,
+// friction models, plate conditions, grids, integrators, limiters) is one of these. Scenes choose them
+// by name, code may add more, and an unknown name is one error that names the scene key and lists the
+// known ones.
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -19,7 +21,10 @@ public:
     const Entry& at(const std::string& name) const {
         if (auto it = map_.find(name); it != map_.end()) return it->second;
         std::string known;
-        for (const auto& [k, v] : map_) known += (known.empty() ? "" : ", ") + k;
+        for (const auto& [k, v] : map_) {
+            if (!known.empty()) known += ", ";
+            known += '"' + k + '"';
+        }
         throw std::invalid_argument(key_ + " = \"" + name + "\": unknown " + kind_ + "; known: " + known);
     }
     void add(const std::string& name, Entry e) {

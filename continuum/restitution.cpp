@@ -1,6 +1,7 @@
 // Normal restitution laws for the continuum (docs/physics.md §§2–3) and their registry.
 #include "continuum/restitution.hpp"
 
+#include "continuum/named_registry.hpp"
 #include "continuum/quadrature.hpp"
 #include "continuum/table.hpp"
 #include "physics/walton.hpp"
@@ -113,43 +114,28 @@ private:
 
 using LawFactory = std::function<std::unique_ptr<RestitutionLaw>(double)>;
 
-const std::map<std::string, LawFactory>& laws() {
-    static const std::map<std::string, LawFactory> m = {
+const NamedRegistry<LawFactory>& laws() {
+    static const NamedRegistry<LawFactory> r("continuum.restitution", "restitution law", {
         {"constant", [](double e0) { return std::make_unique<ConstantLaw>(e0); }},
         {"temperature", [](double e0) { return std::make_unique<TemperatureLaw>(e0); }},
         {"maxwell", [](double e0) { return std::make_unique<MaxwellLaw>(e0); }},
-    };
-    return m;
+    });
+    return r;
 }
 
 } // namespace
 
 std::unique_ptr<RestitutionLaw> make_restitution_law(const std::string& name, double e0) {
-    const auto& m = laws();
-    const auto it = m.find(name);
-    if (it == m.end()) {
-        std::ostringstream os;
-        os << "continuum.restitution = \"" << name << "\" is not a registered restitution law; allowed: ";
-        bool first = true;
-        for (const auto& kv : m) {
-            os << (first ? "" : ", ") << '"' << kv.first << '"';
-            first = false;
-        }
-        throw std::invalid_argument(os.str());
-    }
+    const LawFactory& make = laws().at(name);
     if (!(e0 >= 0.0 && e0 <= 1.0)) {
         std::ostringstream os;
         os << "restitution law \"" << name << "\": e0 = " << e0 << " outside [0, 1]";
         throw std::invalid_argument(os.str());
     }
-    return it->second(e0);
+    return make(e0);
 }
 
-std::vector<std::string> restitution_names() {
-    std::vector<std::string> k;
-    for (const auto& kv : laws()) k.push_back(kv.first);
-    return k;
-}
+std::vector<std::string> restitution_names() { return laws().names(); }
 
 } // namespace continuum
 } // namespace granshock

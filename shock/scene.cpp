@@ -156,6 +156,9 @@ std::string list(const std::vector<std::string>& v) {
 }
 
 const std::vector<std::string> kSidewalls{"none", "x", "xy"};
+// The continuum's named models. Their registries (continuum::NamedRegistry, one per key) live in the
+// continuum, above this library, so the scene check cannot ask them; these lists are the registries'
+// names, and ContinuumRegistries.TheSceneAcceptsExactlyTheRegisteredModels fails when the two differ.
 const std::vector<std::string> kClosures{"bougie", "enskog", "garzo-dufty"};
 const std::vector<std::string> kRestitution{"temperature", "constant", "maxwell"};
 const std::vector<std::string> kFriction{"none", "effective-restitution", "two-temperature"};

@@ -14,6 +14,7 @@
 #include "continuum/integrator.hpp"
 #include "continuum/limiters.hpp"
 #include "continuum/petsc_session.hpp"
+#include "continuum/scheme_setup.hpp"
 #include "continuum/solver.hpp"
 #include "continuum/grid.hpp"
 #include "shock/errors.hpp"
@@ -230,6 +231,7 @@ TEST(ContinuumRegistries, TheSceneAcceptsExactlyTheRegisteredModels) {
     EXPECT_EQ(scene_accepts("continuum.closure"), built_ins(closure_set_names()));
     EXPECT_EQ(scene_accepts("continuum.restitution"), built_ins(restitution_names()));
     EXPECT_EQ(scene_accepts("continuum.friction"), built_ins(friction_model_names()));
+    EXPECT_EQ(scene_accepts("continuum.plate_bc"), built_ins(plate_condition_names()));
     // The explicit integrator has no registry: it must build and step every scheme the scene accepts.
     const Scene sc = load_scene("shock-frictionless");
     const auto closure = make_closure(sc);

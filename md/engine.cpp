@@ -248,73 +248,80 @@ void Engine<F>::predict(int i) {
     const Particle& p = part_[static_cast<std::size_t>(i)];
     Event& e = ev_[static_cast<std::size_t>(i)];
     const int c = cell_[static_cast<std::size_t>(i)];
-    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
-    double best = inf;
-    EventType type = EventType::none;
-    int partner = -1;
-    std::uint32_t pcount = 0;
+    const CellIndex at{c % nx_, (c / nx_) % ny_, c / (nx_ * ny_)};
+    Candidate best{inf, EventType::none, -1, 0};
+    earliest_cell_exit(p, at, best);
+    NeighbourImages im;
+    const std::size_t nc = gather_neighbours(p, c, at, im);
+    earliest_pair(i, p, nc, im, best);
+    if (cfg_.plate) earliest_plate(p, e, best);
+    schedule(i, e, best);
+}
+
+// Leaving the cell: a face in x and y (or the sidewall at x = 0.5 / lx - 0.5 from an edge cell), and in
+// z a face of the cube, or under gravity a parabola (the top layer is open upwards, the bottom layer has
+// the plate below it).
+template <bool F>
+inline void Engine<F>::earliest_cell_exit(const Particle& p, const CellIndex& at, Candidate& best) const {
     auto take = [&](double t, EventType ty) {
-        if (t < best) {
-            best = t;
-            type = ty;
+        if (t < best.t) {
+            best.t = t;
+            best.type = ty;
         }
     };
-
-    // x: a cell face, or the sidewall at x = 0.5 / lx - 0.5 from an edge cell.
     if (p.v.x > 0) {
-        if (!per_x_ && ix == nx_ - 1) take(exit_time(p.r.x, p.v.x, cfg_.lx - 0.5), EventType::wall_xhi);
-        else take(exit_time(p.r.x, p.v.x, (ix + 1) * cx_ + hx_), EventType::cross_xhi);
+        if (!per_x_ && at.x == nx_ - 1) take(exit_time(p.r.x, p.v.x, cfg_.lx - 0.5), EventType::wall_xhi);
+        else take(exit_time(p.r.x, p.v.x, (at.x + 1) * cx_ + hx_), EventType::cross_xhi);
     } else if (p.v.x < 0) {
-        if (!per_x_ && ix == 0) take(exit_time(p.r.x, p.v.x, 0.5), EventType::wall_xlo);
-        else take(exit_time(p.r.x, p.v.x, ix * cx_ - hx_), EventType::cross_xlo);
+        if (!per_x_ && at.x == 0) take(exit_time(p.r.x, p.v.x, 0.5), EventType::wall_xlo);
+        else take(exit_time(p.r.x, p.v.x, at.x * cx_ - hx_), EventType::cross_xlo);
     }
     if (p.v.y > 0) {
-        if (!per_y_ && iy == ny_ - 1) take(exit_time(p.r.y, p.v.y, cfg_.ly - 0.5), EventType::wall_yhi);
-        else take(exit_time(p.r.y, p.v.y, (iy + 1) * cy_ + hy_), EventType::cross_yhi);
+        if (!per_y_ && at.y == ny_ - 1) take(exit_time(p.r.y, p.v.y, cfg_.ly - 0.5), EventType::wall_yhi);
+        else take(exit_time(p.r.y, p.v.y, (at.y + 1) * cy_ + hy_), EventType::cross_yhi);
     } else if (p.v.y < 0) {
-        if (!per_y_ && iy == 0) take(exit_time(p.r.y, p.v.y, 0.5), EventType::wall_ylo);
-        else take(exit_time(p.r.y, p.v.y, iy * cy_ - hy_), EventType::cross_ylo);
+        if (!per_y_ && at.y == 0) take(exit_time(p.r.y, p.v.y, 0.5), EventType::wall_ylo);
+        else take(exit_time(p.r.y, p.v.y, at.y * cy_ - hy_), EventType::cross_ylo);
     }
-    // z: linear in the cube; a parabola under gravity (the top layer is open upwards, the bottom
-    // layer has the plate below it).
     if (per_z_) {
-        if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (iz + 1) * cz_ + hz_), EventType::cross_zhi);
-        else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, iz * cz_ - hz_), EventType::cross_zlo);
+        if (p.v.z > 0) take(exit_time(p.r.z, p.v.z, (at.z + 1) * cz_ + hz_), EventType::cross_zhi);
+        else if (p.v.z < 0) take(exit_time(p.r.z, p.v.z, at.z * cz_ - hz_), EventType::cross_zlo);
     } else {
         // A grain that reaches the upper face first needs no time for the lower one: it must pass its
         // apex and fall back through its own height to get there, which takes more than twice as long
         // (far beyond round-off), so that time could never be taken.
         double up = inf;
-        if (iz < nz_ - 1 && p.v.z > 0) {
-            const double level = (iz + 1) * cz_ + hz_;
+        if (at.z < nz_ - 1 && p.v.z > 0) {
+            const double level = (at.z + 1) * cz_ + hz_;
             up = p.r.z >= level ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, true);
             take(up, EventType::cross_zhi);
         }
-        if (iz > 0 && !(up < inf)) {
-            const double level = iz * cz_ - hz_;
+        if (at.z > 0 && !(up < inf)) {
+            const double level = at.z * cz_ - hz_;
             take((p.r.z <= level && p.v.z <= 0) ? 0.0 : fall_time(p.r.z, p.v.z, g_, level, false), EventType::cross_zlo);
         }
     }
+}
 
-    // Pairs. Relative motion is a straight line (both fall alike), so pair_time is a quadratic.
-    const double now = now_;
-    const double g = g_;
-    const double best0 = best;
-    // r_i minus the periodic shift of each cell image, x, y, z per image. A periodic side has at least 3
-    // cells, so a cell's 27 neighbours wrap at most one way per axis: image bx + 2 by + 4 bz (b = 1 where
-    // that axis wraps), at most 8 images, filled once instead of once per occupied neighbour cell. Only
-    // image 0 is used when no neighbour is a periodic image.
-    double shift[3 * max_images];
-    // Gather the neighbours of the 27 cells level by level through their lists: the 27 list
+// The spheres of the 27 neighbouring cells into cand_j_ (and their periodic image into cand_s_ when
+// some neighbour is an image), followed by `pad` copies of nothing the screen keeps; returns how many.
+// A periodic side has at least 3 cells, so a cell's 27 neighbours wrap at most one way per axis: image
+// bx + 2 by + 4 bz (b = 1 where that axis wraps), at most 8 images, whose shifted r_i are filled once
+// instead of once per occupied neighbour cell. Only image 0 is used when no neighbour is a periodic
+// image.
+template <bool F>
+inline std::size_t Engine<F>::gather_neighbours(const Particle& p, int c, const CellIndex& at, NeighbourImages& im) {
+    // The neighbours of the 27 cells are gathered level by level through their lists: the 27 list
     // walks are independent, so their memory loads overlap instead of waiting one on another
     // (pointer chasing through a large system's lists is latency-bound otherwise).
     int walk[27];
     int walk_s[27];
     int nw = 0;
-    bool one_image = false;
+    double* shift = im.shift;
     shift[0] = p.r.x;
     shift[1] = p.r.y;
     shift[2] = p.r.z;
+    const int ix = at.x, iy = at.y, iz = at.z;
     if (ix >= 1 && ix <= nx_ - 2 && iy >= 1 && iy <= ny_ - 2 && iz >= 1 && iz <= nz_ - 2) {
         // An interior cell (the common case): all 27 neighbours exist, none is a periodic image, and
         // their indices are fixed offsets from c. Same order as the general loop below (dz, dy, dx),
@@ -324,7 +331,7 @@ void Engine<F>::predict(int i) {
         // and not kept: each row as one masked vector load with its occupied heads packed out by a shuffle
         // (AVX2) or a compress (AVX-512): fewer instructions, but no faster (AVX2) or slower (AVX-512), as
         // each row's store waits for the previous rows' counts.)
-        one_image = true;
+        im.one_image = true;
         const int* hd = head_.data() + c;
         for (int r = 0; r < 9; ++r) {
             const int* h = hd + row_off_[r] - 1;
@@ -351,8 +358,8 @@ void Engine<F>::predict(int i) {
             j = iz + d;
             if (wrap_cell(j, nz_, per_z_, cfg_.lz, s)) { lz[mz] = j; bz[mz] = 4 * (s != 0); wz = s != 0 ? s : wz; ++mz; }
         }
-        one_image = wx == 0 && wy == 0 && wz == 0;
-        if (!one_image)
+        im.one_image = wx == 0 && wy == 0 && wz == 0;
+        if (!im.one_image)
             for (int m = 1; m < max_images; ++m) {
                 shift[3 * m + 0] = p.r.x - ((m & 1) ? wx : 0.0);
                 shift[3 * m + 1] = p.r.y - ((m & 2) ? wy : 0.0);
@@ -373,7 +380,7 @@ void Engine<F>::predict(int i) {
     // The walk. With one image (an interior cell, or an edge cell with no periodic neighbour) every
     // candidate's image is 0, and neither the walk nor the screen's input carries it: the image stores
     // were a fifth of the walk's instructions. cand_s_ then holds stale values, which the screen may
-    // copy to surv_s_ but nothing reads (the survivors below use image 0).
+    // copy to surv_s_ but nothing reads (the survivors use image 0).
     std::size_t nc = 0;
     auto gather = [&](auto with_images) {
         const int* nxt = next_.data();
@@ -386,7 +393,7 @@ void Engine<F>::predict(int i) {
                 const int j = walk[k];
                 oj[k] = j;
                 if constexpr (decltype(with_images)::value) os[k] = walk_s[k];
-                __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen below
+                __builtin_prefetch(&part_[static_cast<std::size_t>(j)]); // needed by the screen
                 const int nx = nxt[j];
                 walk[m] = nx;
                 if constexpr (decltype(with_images)::value) walk_s[m] = walk_s[k];
@@ -396,10 +403,21 @@ void Engine<F>::predict(int i) {
             nw = m;
         }
     };
-    if (one_image) gather(std::false_type{});
+    if (im.one_image) gather(std::false_type{});
     else gather(std::true_type{});
-    // The screen (md/pair_screen.hpp) keeps the candidates that could beat the best time known before
-    // the pairs; the arrays are padded with i itself, which it never keeps.
+    return nc;
+}
+
+// Pairs. Relative motion is a straight line (both fall alike), so pair_time is a quadratic. The screen
+// (md/pair_screen.hpp) keeps the candidates that could beat the best time known before the pairs; the
+// arrays are padded with i itself, which it never keeps.
+template <bool F>
+inline void Engine<F>::earliest_pair(int i, const Particle& p, std::size_t nc, const NeighbourImages& im,
+                                     Candidate& best) {
+    const double now = now_;
+    const double g = g_;
+    // A local copy: im's address goes to the screen, an opaque call, after which a member would be reloaded.
+    const bool one_image = im.one_image;
     for (std::size_t k = nc; k < nc + pad; ++k) {
         cand_j_[k] = i;
         cand_s_[k] = 0;
@@ -409,14 +427,14 @@ void Engine<F>::predict(int i) {
     sin.cand = cand_j_.data();
     sin.image = cand_s_.data();
     sin.n = nc;
-    sin.ref = shift;
+    sin.ref = im.shift;
     sin.one_image = one_image;
     sin.vx = p.v.x;
     sin.vy = p.v.y;
     sin.vz = p.v.z;
     sin.now = now;
     sin.g = g;
-    sin.best0 = best0;
+    sin.best0 = best.t;
     sin.self = i;
     const std::size_t ns = nc > 0 ? screen_(sin, surv_j_.data(), surv_s_.data()) : 0;
     // Survivors in candidate order, the exact root for those whose lower bound can still win.
@@ -424,7 +442,7 @@ void Engine<F>::predict(int i) {
         const int j = surv_j_[k];
         const Particle& q = part_[static_cast<std::size_t>(j)];
         const double dt = now - q.t;
-        const double* ri = one_image ? shift : shift + 3 * surv_s_[k];
+        const double* ri = one_image ? im.shift : im.shift + 3 * surv_s_[k];
         const Vec3 dr{ri[0] - (q.r.x + q.v.x * dt), ri[1] - (q.r.y + q.v.y * dt),
                       ri[2] - (q.r.z + (q.v.z - 0.5 * g * dt) * dt)};
         const Vec3 dv{p.v.x - q.v.x, p.v.y - q.v.y, p.v.z - (q.v.z - g * dt)};
@@ -435,46 +453,51 @@ void Engine<F>::predict(int i) {
         // so a skipped pair's computed time is above `best` and could not have been taken.
         const double b = dot(dr, dv);
         const double r2m1 = norm2(dr) - 1.0;
-        if (r2m1 - 1e-14 >= -2.0 * b * best * (1.0 + 1e-9)) continue;
+        if (r2m1 - 1e-14 >= -2.0 * b * best.t * (1.0 + 1e-9)) continue;
         // A pair that j's own next event precedes is left to j (see the header: "Leave a pair to the
         // partner whose event comes first"): the screen has already dropped those whose lower bound
         // comes after j's event; here the exact root decides.
         const double tj = q.next - now;
         const double t = pair_time(dr, dv);
-        if (t < best && !(tj < t)) {
-            best = t;
-            type = EventType::pair;
-            partner = j;
-            pcount = count_[static_cast<std::size_t>(j)];
+        if (t < best.t && !(tj < t)) {
+            best.t = t;
+            best.type = EventType::pair;
+            best.partner = j;
+            best.partner_count = count_[static_cast<std::size_t>(j)];
         }
     }
+}
 
-    // The plate, bounded by the best time so far and by the fall to z = 1/2 (where every grain has
-    // met the plate, z_p >= 0): the root finder never scans an unbounded interval.
-    if (cfg_.plate) {
-        double tmax = best;
-        if (!(tmax < inf)) {
-            const double tf = fall_time(p.r.z, p.v.z, g_, 0.5, false);
-            tmax = std::isfinite(tf) ? tf * (1 + 1e-12) + 1e-12 : inf;
-        }
-        // (plate_time's own envelope test settles the grains above the plate's reach more cheaply.)
-        if (tmax < inf && (p.r.z > 2.0 * cfg_.amplitude + 0.5 || !plate_out_of_reach(p.r.z, p.v.z, tmax))) {
-            const double t = plate_time(p.r.z, p.v.z, now, cfg_.amplitude, cfg_.omega, g_, tmax, e.after_plate);
-            if (t < best) {
-                best = t;
-                type = EventType::plate;
-                partner = -1;
-            }
+// The plate, bounded by the best time so far and by the fall to z = 1/2 (where every grain has met the
+// plate, z_p >= 0): the root finder never scans an unbounded interval.
+template <bool F>
+inline void Engine<F>::earliest_plate(const Particle& p, const Event& e, Candidate& best) {
+    double tmax = best.t;
+    if (!(tmax < inf)) {
+        const double tf = fall_time(p.r.z, p.v.z, g_, 0.5, false);
+        tmax = std::isfinite(tf) ? tf * (1 + 1e-12) + 1e-12 : inf;
+    }
+    // (plate_time's own envelope test settles the grains above the plate's reach more cheaply.)
+    if (tmax < inf && (p.r.z > 2.0 * cfg_.amplitude + 0.5 || !plate_out_of_reach(p.r.z, p.v.z, tmax))) {
+        const double t = plate_time(p.r.z, p.v.z, now_, cfg_.amplitude, cfg_.omega, g_, tmax, e.after_plate);
+        if (t < best.t) {
+            best.t = t;
+            best.type = EventType::plate;
+            best.partner = -1;
         }
     }
+}
 
-    if (type != EventType::pair) partner = -1;
-    if (best == 0.0 && (type == EventType::pair || type == EventType::plate)) ++ctr_.zero_delay_events;
-    e.type = type;
+// The earliest event becomes the particle's: its calendar entry and what a partner's check needs.
+template <bool F>
+inline void Engine<F>::schedule(int i, Event& e, const Candidate& best) {
+    const int partner = best.type == EventType::pair ? best.partner : -1;
+    if (best.t == 0.0 && (best.type == EventType::pair || best.type == EventType::plate)) ++ctr_.zero_delay_events;
+    e.type = best.type;
     e.partner = partner;
-    e.partner_count = pcount;
-    part_[static_cast<std::size_t>(i)].next = now + best;
-    queue_.update(i, now + best);
+    e.partner_count = best.partner_count;
+    part_[static_cast<std::size_t>(i)].next = now_ + best.t;
+    queue_.update(i, now_ + best.t);
 }
 
 // True if a grain at height z0 with vertical speed vz0 now provably stays clear of the plate for the

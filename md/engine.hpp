@@ -191,7 +191,28 @@ private:
     };
 
     [[gnu::always_inline]] inline void stream(int i, double t); // defined in engine.cpp, its only user
+    // predict(i), the hot path, in its steps (each inlined into it; see engine.cpp).
+    struct CellIndex {
+        int x, y, z;
+    };
+    struct Candidate {                  // the earliest event found so far
+        double t;
+        EventType type;
+        int partner;
+        std::uint32_t partner_count;
+    };
+    struct NeighbourImages {            // r_i minus the periodic shift of each cell image, x, y, z per image
+        double shift[3 * max_images];
+        bool one_image;                 // every neighbour cell is image 0
+    };
     void predict(int i);
+    [[gnu::always_inline]] inline void earliest_cell_exit(const Particle& p, const CellIndex& at, Candidate& best) const;
+    [[gnu::always_inline]] inline std::size_t gather_neighbours(const Particle& p, int c, const CellIndex& at,
+                                                                NeighbourImages& im);
+    [[gnu::always_inline]] inline void earliest_pair(int i, const Particle& p, std::size_t nc, const NeighbourImages& im,
+                                                     Candidate& best);
+    [[gnu::always_inline]] inline void earliest_plate(const Particle& p, const Event& e, Candidate& best);
+    [[gnu::always_inline]] inline void schedule(int i, Event& e, const Candidate& best);
     void process(int i, double t);
     void do_pair(int i, int j);
     void do_plate(int i);

@@ -12,22 +12,20 @@ Runner add_md_command(CLI::App& app) {
                                          "(under mpiexec -n K: K independent replicas merged into one file)");
     auto a = std::make_shared<SceneArgs>();
     auto o = std::make_shared<CommonOutput>();
-    auto every = std::make_shared<int>(0);
-    auto resume = std::make_shared<std::string>();
+    auto ck = std::make_shared<CheckpointArgs>();
     auto replicas = std::make_shared<int>(1);
     add_scene_options(cmd, *a, true);
     cmd->add_option("-o,--output", o->output, "Profile file to write (HDF5)")->required();
     add_output_options(cmd, *o);
-    cmd->add_option("--checkpoint-every", *every, "Write a restart file every N cycles: the output path with .ckpt appended (-o run.h5: run.h5.ckpt)")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--resume", *resume, "Continue from a restart file")->check(CLI::ExistingFile);
+    add_checkpoint_options(cmd, *ck, "Continue from a restart file");
     cmd->add_option("--replicas", *replicas,
                     "Run K independent replicas one after another and merge them, as mpiexec -n K does in parallel "
                     "(K >= 4 gives error bars that include the spread between runs)")
         ->check(CLI::Range(1, 100000));
-    return [a, o, every, resume, replicas]() -> int {
+    return [a, o, ck, replicas]() -> int {
         const int K = *replicas;
         if (K > 1) {
-            if (*every > 0 || !resume->empty())
+            if (ck->every > 0 || !ck->resume.empty())
                 throw InputError("--replicas runs replicas one after another and does not checkpoint; use mpiexec -n K "
                                  "for replicas with --checkpoint-every or --resume");
             for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
@@ -38,11 +36,7 @@ Runner add_md_command(CLI::App& app) {
             return md::simulate_replicas(s, rc, 0, K);
         })
                                     : Engine(md::simulate);
-        return run_engine("md", *a, *o, engine, [&](RunControl& rc) {
-            rc.checkpoint_every = *every;
-            rc.checkpoint_path = o->output + ".ckpt";
-            rc.resume_path = *resume;
-        });
+        return run_engine("md", *a, *o, engine, [&](RunControl& rc) { configure_checkpoints(*ck, o->output, rc); });
     };
 }
 

@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "shock/run_control.hpp"
+
 namespace granshock::cli {
 
 using Runner = std::function<int()>;
@@ -29,11 +31,21 @@ struct CommonOutput {
 // --force, -q and --json of the engine commands.
 void add_output_options(CLI::App* cmd, CommonOutput& o);
 
+// --checkpoint-every N and --resume FILE of the MD commands; configure() puts them into a RunControl (the
+// checkpoint is the output path with .ckpt appended).
+struct CheckpointArgs {
+    int every = 0;
+    std::string resume;
+};
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& c, const std::string& resume_help);
+void configure_checkpoints(const CheckpointArgs& c, const std::string& output, RunControl& rc);
+
 // Writes `doc` to `path` atomically (the path was checked before the work, with the same force).
 void write_json_file(const std::string& path, bool force, const std::string& text);
 
 Runner add_scene_command(CLI::App& app);
 Runner add_md_command(CLI::App& app);
+Runner add_patterns_command(CLI::App& app);
 Runner add_continuum_command(CLI::App& app);
 Runner add_run_command(CLI::App& app);
 Runner add_compare_command(CLI::App& app);

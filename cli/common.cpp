@@ -1,6 +1,7 @@
 #include "cli/commands.hpp"
 
 #include "shock/output_file.hpp"
+#include "shock/run_control.hpp"
 #include "shock/scene.hpp"
 
 namespace granshock::cli {
@@ -28,6 +29,18 @@ void add_output_options(CLI::App* cmd, CommonOutput& o) {
     cmd->add_flag("-q,--quiet", o.quiet, "No progress bar or progress lines");
     cmd->add_option("--json", o.json, "Also write the run's statistics (the /stats of the profile) to this JSON file")
         ->type_name("FILE");
+}
+
+void add_checkpoint_options(CLI::App* cmd, CheckpointArgs& c, const std::string& resume_help) {
+    cmd->add_option("--checkpoint-every", c.every, "Write a restart file every N cycles: the output path with .ckpt appended (-o run.h5: run.h5.ckpt)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--resume", c.resume, resume_help)->check(CLI::ExistingFile);
+}
+
+void configure_checkpoints(const CheckpointArgs& c, const std::string& output, RunControl& rc) {
+    rc.checkpoint_every = c.every;
+    rc.checkpoint_path = output + ".ckpt";
+    rc.resume_path = c.resume;
 }
 
 void write_json_file(const std::string& path, bool force, const std::string& text) {

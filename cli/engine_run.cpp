@@ -53,10 +53,10 @@ void print_stats(const Profile& p) {
 }
 
 int run_engine(const std::string& label, const SceneArgs& args, const CommonOutput& out, const Engine& engine,
-               const std::function<void(RunControl&)>& configure) {
+               const std::function<void(RunControl&)>& configure, const OutputFormat& format) {
     const Scene scene = load_scene(args.scene, args.overrides());
     // Before hours of work, not after: the profile's path, and the checkpoint's when there will be one.
-    check_output_path(out.output, out.force, expected_profile_bytes(scene));
+    check_output_path(out.output, out.force, format.expected_bytes ? format.expected_bytes(scene) : expected_profile_bytes(scene));
     if (!out.json.empty()) check_output_path(out.json, out.force);
     ProgressBar bar(label + " " + scene.name, out.quiet);
     RunControl rc = bar.control();
@@ -81,7 +81,8 @@ int run_engine(const std::string& label, const SceneArgs& args, const CommonOutp
     if (p.scene_source.empty()) p.scene_source = scene.source;
     if (p.granshock_version.empty()) p.granshock_version = GRANSHOCK_VERSION;
     if (mpi_rank() != 0) return 0; // replicas were merged onto rank 0, which writes
-    write_profile(p, out.output, out.force);
+    if (format.write) format.write(p, out.output, out.force);
+    else write_profile(p, out.output, out.force);
     if (!out.json.empty()) write_json_file(out.json, out.force, stats_json(p, scene, out.output));
     print_stats(p);
     if (auto it = p.stats_text.find("md_error_note"); it != p.stats_text.end()) fmt::print("note: {}\n", it->second);

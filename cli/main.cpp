@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
     };
     reg(cli::add_scene_command);
     reg(cli::add_md_command);
+    reg(cli::add_patterns_command);
     reg(cli::add_continuum_command);
     reg(cli::add_run_command);
     reg(cli::add_compare_command);

@@ -14,6 +14,7 @@
 #include "md/bytes.hpp"
 #include "md/checkpoint.hpp"
 #include "md/engine.hpp"
+#include "md/envelope.hpp"
 #include "md/initial_state.hpp"
 #include "md/rng.hpp"
 #include "md/sampler.hpp"
@@ -71,8 +72,9 @@ SamplerGrid make_grid(const Scene& s, const EngineConfig& cfg, bool spin) {
 template <bool F>
 class Replica {
 public:
-    Replica(const Scene& s, const EngineConfig& cfg)
-        : s_(s), cfg_(cfg), eng_(cfg), smp_(make_grid(s, cfg, F)), wall0_(std::chrono::steady_clock::now()) {
+    // `envelope` (may be null) records the layer's envelope in the cycles it asks for (md/envelope.hpp).
+    Replica(const Scene& s, const EngineConfig& cfg, EnvelopeRecorder* envelope = nullptr)
+        : s_(s), cfg_(cfg), eng_(cfg), smp_(make_grid(s, cfg, F)), env_(envelope), wall0_(std::chrono::steady_clock::now()) {
         P_ = s.sampling.phases;
         Ct_ = s.sampling.transient_cycles;
         C_ = s.sampling.cycles;
@@ -101,12 +103,23 @@ public:
         const EnergyReading e0 = eng_.energy(0.0);
         const Counters k0 = eng_.counters();
         const long long ev0 = k0.events;
+        // The envelope's instant is one more stop, in time order among the sampling phases.
+        bool envelope_due = env_ && env_->records(c);
+        const double te = env_ ? T_ * env_->phase() : 0.0;
+        auto record_envelope_before = [&](double t) {
+            if (!envelope_due || te > t) return;
+            eng_.run_until(te, budget_ - (eng_.counters().events - ev0));
+            env_->record(c, eng_, te);
+            envelope_due = false;
+        };
         for (int k = 0; k < P_; ++k) {
             const double ts = T_ * k / P_;
+            record_envelope_before(ts);
             eng_.run_until(ts, budget_ - (eng_.counters().events - ev0));
             if (averaging)
                 eng_.for_each_at(ts, [&](int, const typename Engine<F>::State& st) { smp_.add(block, k, st.r, st.v, st.w); });
         }
+        record_envelope_before(T_);
         eng_.run_until(T_, budget_ - (eng_.counters().events - ev0));
         if (cfg_.check) eng_.check_all(T_);
         // Energy balance over the cycle: E(T) - E(0) = plate work - dissipation, to round-off.
@@ -122,7 +135,7 @@ public:
     }
 
     // State layout: i32 cycle index, f64 worst residual, counters at the start of averaging, f64 wall
-    // seconds so far, engine state, sampler accumulators.
+    // seconds so far, engine state, sampler accumulators, and with an envelope its record.
     std::string save() const {
         ByteWriter w;
         w.put(static_cast<std::int32_t>(c_));
@@ -131,6 +144,7 @@ public:
         w.put(wall());
         eng_.save_state(w);
         smp_.save(w);
+        if (env_) env_->save(w);
         return w.take();
     }
     void load(const std::string& bytes) {
@@ -143,6 +157,7 @@ public:
         r.get(wall_before_, "loop state");
         eng_.load_state(r);
         smp_.load(r);
+        if (env_) env_->load(r);
         if (r.left() != 0) throw std::runtime_error("trailing bytes after the replica state");
     }
 
@@ -160,6 +175,7 @@ private:
     EngineConfig cfg_;
     Engine<F> eng_;
     Sampler smp_;
+    EnvelopeRecorder* env_;
     std::chrono::steady_clock::time_point wall0_;
     int P_ = 1, Ct_ = 0, C_ = 0, B_ = 1;
     double T_ = 1;
@@ -176,12 +192,13 @@ struct RunHooks {
     std::function<void(const std::string&)> checkpoint;
     const std::string* resume_state = nullptr; // the replica's saved state, or null for a fresh start
     std::string resume_name;                   // for error messages
+    EnvelopeRecorder* envelope = nullptr;      // records the envelope (granshock patterns), or null
 };
 
 template <bool F>
 ReplicaResult run_replica(const Scene& s, EngineConfig cfg, int replica, const RunHooks& h) {
     cfg.seed = replica_seed(s.md.seed, replica);
-    Replica<F> rep(s, cfg);
+    Replica<F> rep(s, cfg, h.envelope);
     if (h.resume_state) {
         try {
             rep.load(*h.resume_state);
@@ -341,9 +358,11 @@ std::vector<std::string> gather_bytes(const std::string& mine, const World& w) {
 }
 
 template <bool F>
-Profile simulate_world(const Scene& s, const EngineConfig& cfg, const RunControl& rc, const World& w) {
+Profile simulate_world(const Scene& s, const EngineConfig& cfg, const RunControl& rc, const World& w,
+                       EnvelopeRecorder* envelope = nullptr) {
     const std::string scene_text = effective_toml(s);
     RunHooks h;
+    h.envelope = envelope;
     h.progress = rc.progress;
     h.checkpoint_every = rc.checkpoint_every;
     std::string resume_state;
@@ -420,6 +439,14 @@ Profile simulate(const Scene& scene, const RunControl& control) {
     const World w = mpi_world();
     if (cfg.frictionless()) return simulate_world<false>(scene, cfg, control, w);
     return simulate_world<true>(scene, cfg, control, w);
+}
+
+Profile simulate_with_envelope(const Scene& scene, const RunControl& control, EnvelopeRecorder& envelope) {
+    const EngineConfig cfg = EngineConfig::from_scene(scene);
+    const World w = mpi_world();
+    if (w.size > 1) throw InputError("patterns: runs one replica (a pattern is one layer's, not an average); run it without mpiexec");
+    if (cfg.frictionless()) return simulate_world<false>(scene, cfg, control, w, &envelope);
+    return simulate_world<true>(scene, cfg, control, w, &envelope);
 }
 
 Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count) {

@@ -37,6 +37,11 @@ namespace granshock::md {
 // and InputError for a restart file that is corrupt or for another scene (or replica count).
 Profile simulate(const Scene& scene, const RunControl& control);
 
+// The same run of one replica, recording the layer's envelope (md/envelope.hpp) in the cycles `envelope`
+// asks for; its record is part of the checkpoint. Throws InputError under mpiexec with more than one rank.
+class EnvelopeRecorder;
+Profile simulate_with_envelope(const Scene& scene, const RunControl& control, EnvelopeRecorder& envelope);
+
 // Replicas first, ..., first + count - 1 run one after another in this process, merged as under
 // MPI. Checkpointing is not offered here (control's checkpoint and resume fields must be empty).
 Profile simulate_replicas(const Scene& scene, const RunControl& control, int first, int count);

@@ -87,7 +87,7 @@ if(CLANGXX)
 
   # fuzz_profile: the profile reader and writer, the scene reader (the report parses the stored scene).
   set(FUZZ_PROFILE_BIN ${CMAKE_CURRENT_BINARY_DIR}/fuzz_profile)
-  set(FUZZ_PROFILE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_profile.cpp ${CMAKE_SOURCE_DIR}/shock/profile_io.cpp
+  set(FUZZ_PROFILE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_profile.cpp ${CMAKE_SOURCE_DIR}/shock/profile_io.cpp ${CMAKE_SOURCE_DIR}/shock/hdf5_file.cpp
       ${CMAKE_SOURCE_DIR}/shock/output_file.cpp ${CMAKE_SOURCE_DIR}/shock/profile.cpp ${CMAKE_SOURCE_DIR}/shock/scene.cpp
       ${CMAKE_SOURCE_DIR}/shock/toml_reader.cpp ${CMAKE_BINARY_DIR}/shock/embedded_scenes.cpp)
   set(FUZZ_HDF5_FLAGS)

@@ -82,7 +82,8 @@ TEST(Cli, ScenePrintsTheEffectiveScene) {
     Result again = run("scene " + path);
     EXPECT_EQ(again.code, 0) << again.out;
     EXPECT_EQ(again.out, r.out);
-    EXPECT_EQ(run("scene --list").out, "shock-frictional\nshock-frictionless\n");
+    EXPECT_EQ(run("scene --list").out, "pattern-large-square\npattern-quasi2d-frictional\npattern-quasi2d-frictionless\n"
+                                       "pattern-square-frictional\npattern-square-frictionless\nshock-frictional\nshock-frictionless\n");
 }
 
 TEST(Cli, BadInputIsExitCodeTwoWithOneLinePerProblem) {

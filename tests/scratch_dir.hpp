@@ -39,4 +39,12 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
     return d;
 }
 
+// A fresh path NAME inside the scratch directory DIR (whatever was there removed).
+inline std::string scratch_path(const std::string& dir, const std::string& name) {
+    const std::filesystem::path d = scratch_dir(dir);
+    std::error_code ec;
+    std::filesystem::remove_all(d / name, ec);
+    return (d / name).string();
+}
+
 } // namespace granshock::testing

@@ -81,7 +81,7 @@ void expect_error(const std::string& text, std::initializer_list<std::string> fr
 } // namespace
 
 TEST(Scene, EmbeddedDefaultsAreTheMossScenes) {
-    ASSERT_EQ(embedded_scene_names().size(), 2u);
+    ASSERT_EQ(embedded_scene_names().size(), 7u); // the two shock scenes and the five pattern scenes
     for (const char* name : {"shock-frictionless", "shock-frictional"}) {
         Scene s = load_scene(name);
         EXPECT_EQ(s.grains, 3938);
@@ -102,6 +102,30 @@ TEST(Scene, EmbeddedDefaultsAreTheMossScenes) {
     EXPECT_DOUBLE_EQ(rough.grain_wall.mu, 0.5);
     EXPECT_DOUBLE_EQ(rough.grain_wall.beta0, 0.35);
     EXPECT_EQ(rough.continuum.friction, "effective-restitution");
+}
+
+TEST(Scene, EmbeddedPatternScenesAreTheIssuesLayers) {
+    struct Want { const char* name; int grains; double lx, ly, fstar; bool friction; };
+    const Want want[] = {
+        {"pattern-quasi2d-frictional", 8900, 200, 10, 0.3, true},  {"pattern-quasi2d-frictionless", 8900, 200, 10, 0.3, false},
+        {"pattern-square-frictional", 65500, 100, 100, 0.27, true}, {"pattern-square-frictionless", 65500, 100, 100, 0.27, false},
+        {"pattern-large-square", 181390, 200, 200, 0.27, true},
+    };
+    for (const auto& w : want) {
+        const Scene s = load_scene(w.name);
+        EXPECT_EQ(s.grains, w.grains) << w.name;
+        EXPECT_DOUBLE_EQ(s.lx, w.lx);
+        EXPECT_DOUBLE_EQ(s.ly, w.ly);
+        EXPECT_DOUBLE_EQ(s.drive.gamma, 3.0);
+        EXPECT_DOUBLE_EQ(s.drive.fstar, w.fstar);
+        EXPECT_EQ(s.sidewalls, Sidewalls::none);
+        for (const CollisionParams* c : {&s.grain_grain, &s.grain_wall}) {
+            EXPECT_DOUBLE_EQ(c->e0, 0.7) << w.name;
+            EXPECT_DOUBLE_EQ(c->mu, w.friction ? 0.5 : 0.0) << w.name;
+            EXPECT_DOUBLE_EQ(c->beta0, w.friction ? 0.35 : -1.0) << w.name;
+        }
+        EXPECT_EQ(s.frictionless(), !w.friction);
+    }
 }
 
 TEST(Scene, DriveIsDerivedConsistently) {

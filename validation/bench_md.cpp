@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <optional>
 #include <stdexcept>
 
 #include "md/engine.hpp"
+#include "md/envelope.hpp"
 #include "md/initial_state.hpp"
 #include "shock/scene.hpp"
 #include "validation/run_timer.hpp"
@@ -47,6 +49,20 @@ void cycles(Engine<F>& e, int n) {
     }
 }
 
+// The same cycles with the envelope recorded once a cycle at ft = 1/4, as `granshock patterns` does
+// (md/simulation.cpp): the trajectory is the same, so the collisions are too, and the time is the cost.
+template <bool F>
+void cycles_with_envelope(Engine<F>& e, int n, md::EnvelopeRecorder& rec) {
+    const double T = e.config().period();
+    for (int c = 0; c < n; ++c) {
+        e.reorder();
+        e.run_until(T * rec.phase());
+        rec.record(rec.first_cycle() + rec.recorded(), e, T * rec.phase());
+        e.run_until(T);
+        e.rebase(T);
+    }
+}
+
 // `repeats` intervals measured by `one` back to back; the median interval (by CPU rate) is the result.
 template <class Measure>
 MdBenchResult measured(const std::string& name, int grains, int repeats, Measure&& one) {
@@ -66,20 +82,28 @@ MdBenchResult measured(const std::string& name, int grains, int repeats, Measure
     return m;
 }
 
+// With `envelope`, the cycles record it (cycles_with_envelope), and the memory counts its work arrays.
 template <bool F>
-MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int measure, int repeats) {
+MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int measure, int repeats, bool envelope = false) {
     const EngineConfig cfg = EngineConfig::from_scene(s);
     Engine<F> e(cfg);
     md::Rng rng(cfg.seed);
     const md::InitialState init = md::random_layer(cfg, rng);
     e.set_state(init.r, init.v, init.w);
-    cycles(e, warm);
+    std::optional<md::EnvelopeRecorder> rec;
+    if (envelope) rec.emplace(md::envelope_grid(s), s.grains, 0, warm + measure * repeats);
+    auto run = [&](int n) {
+        if (rec) cycles_with_envelope(e, n, *rec);
+        else cycles(e, n);
+    };
+    run(warm);
     return measured(name, s.grains, repeats, [&](MdBenchResult& r) {
         const md::Counters k0 = e.counters();
         const Timer t;
-        cycles(e, measure);
+        run(measure);
         finish(r, e, k0, t);
         r.seconds_per_cycle = r.cpu_seconds / measure;
+        if (rec) r.bytes_per_particle += rec->work_bytes_per_particle();
     });
 }
 
@@ -111,7 +135,8 @@ Scene layer_scene(const std::string& base, int grains, double L, double fstar) {
 
 const std::vector<std::string>& md_bench_case_names() {
     static const std::vector<std::string> all{"shock-frictional", "shock-frictionless", "shock-frictionless-spin-path",
-                                              "layer-181390", "layer-181390-frictionless", "cube-4000", "cube-171500"};
+                                              "layer-181390", "layer-181390-frictionless", "cube-4000", "cube-171500",
+                                              "pattern-square-frictional", "pattern-square-frictional-envelope"};
     return all;
 }
 
@@ -143,7 +168,11 @@ std::vector<MdBenchResult> bench_md(const MdBenchOptions& o) {
         else if (n == "layer-181390-frictionless")
             out.push_back(bench_scene<false>(n, layer_scene("shock-frictionless", 181390, 200.0, 0.27), 1, 1, R));
         else if (n == "cube-4000") out.push_back(bench_cube(n, 4000, 200, o.quick ? 200 : 500, R));
-        else out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 30, R));
+        // The pattern layer without and with the envelope: the same cycles, so the ratio is its cost.
+        else if (n == "pattern-square-frictional") out.push_back(bench_scene<true>(n, load_scene(n), o.quick ? 1 : 3, o.quick ? 1 : 2, R));
+        else if (n == "pattern-square-frictional-envelope")
+            out.push_back(bench_scene<true>(n, load_scene("pattern-square-frictional"), o.quick ? 1 : 3, o.quick ? 1 : 2, R, true));
+        else if (n == "cube-171500") out.push_back(bench_cube(n, 171500, o.quick ? 20 : 100, o.quick ? 20 : 30, R));
         if (o.log) o.log(format_bench_md({out.back()}));
     }
     return out;

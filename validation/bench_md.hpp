@@ -13,7 +13,9 @@ namespace granshock::validation {
 struct MdBenchOptions {
     // Case names to run (empty = all): "shock-frictional", "shock-frictionless",
     // "shock-frictionless-spin-path" (the frictionless scene on the frictional engine), "layer-181390",
-    // "layer-181390-frictionless", "cube-4000", "cube-171500".
+    // "layer-181390-frictionless", "cube-4000", "cube-171500", "pattern-square-frictional" (65,500 grains
+    // in 100 x 100, Gamma 3, f* 0.27, e0 0.7) and "pattern-square-frictional-envelope" (the same cycles with
+    // the envelope of `granshock patterns` recorded once a cycle: the ratio of the two is its cost).
     std::vector<std::string> cases;
     bool quick = false;        // shorter warm-up and measurement (smoke test, CI)
     // Measured intervals per case, back to back after one warm-up; the reported rates are the median

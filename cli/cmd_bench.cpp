@@ -16,6 +16,7 @@
 #include "validation/bench_continuum.hpp"
 #include "validation/bench_fidelity.hpp"
 #include "validation/bench_md.hpp"
+#include "validation/pattern_ramp.hpp"
 #include "validation/stress_md.hpp"
 
 namespace granshock::cli {
@@ -92,17 +93,21 @@ struct BenchArgs {
     int c_ref_cells = 0;
     std::string c_ref_dir;
     FidelityArgs fid;
+    std::vector<double> ramp;       // patterns-ramp: LOW, HIGH, STEP of Gamma
+    std::vector<int> ramp_cycles;   // patterns-ramp: WAIT, AVERAGE cycles per step
 };
 
 void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     add_fidelity_options(cmd, a.fid);
-    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, md-stress, continuum-stress or all (md, "
-                                    "continuum and accuracy; not the sweeps, not fidelity)")
-        ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "fidelity", "md-stress", "continuum-stress", "all"}))
+    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, md-stress, continuum-stress, patterns-ramp or "
+                                    "all (md, continuum and accuracy; not the sweeps, not fidelity, not the ramp)")
+        ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "fidelity", "md-stress", "continuum-stress", "patterns-ramp",
+                               "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", a.quick, "Short measurements (smoke test)");
     cmd->add_option("--case", a.cases, fmt::format("md: cases to run ({}); md-error, accuracy and continuum: scenes (default: both "
-                                                   "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all)",
+                                                   "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all); "
+                                                   "patterns-ramp: scenes (default: both quasi-2D pattern scenes)",
                                                    fmt::join(validation::md_bench_case_names(), ", ")));
     cmd->add_option("--set", a.sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "
                                      "reference; fidelity: in every continuum run, not the MD (repeatable)")->type_name("KEY=VALUE");
@@ -122,6 +127,13 @@ void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     cmd->add_option("--limiter", a.c_limiters, "continuum: slope limiters of the ladder (default vanleer, the scenes' default)")->delimiter(',');
     cmd->add_option("--reference-cells", a.c_ref_cells, "continuum: cells of the (uniform, sundials rtol 1e-7) reference "
                                                         "(default 3200)");
+    cmd->add_option("--ramp", a.ramp, "patterns-ramp: LOW,HIGH,STEP of Gamma, up and back down (default 2.0,3.2,0.1; --quick "
+                                      "2.6,3.0,0.2)")
+        ->delimiter(',')
+        ->expected(3);
+    cmd->add_option("--ramp-cycles", a.ramp_cycles, "patterns-ramp: WAIT,AVERAGE cycles per step (default 10,10; --quick 2,4)")
+        ->delimiter(',')
+        ->expected(2);
     cmd->add_option("--reference-dir", a.c_ref_dir, "continuum: read the reference profiles from this directory if there, "
                                                     "else compute and store them there");
 }
@@ -137,6 +149,8 @@ void check_bench_options(const BenchArgs& a) {
     if (f_opts && a.what != "fidelity")
         throw InputError("bench: --md-dir, --variant, --closure, --restitution, --plate, --friction and --replicas apply to "
                          "'fidelity' only");
+    if ((!a.ramp.empty() || !a.ramp_cycles.empty()) && a.what != "patterns-ramp")
+        throw InputError("bench: --ramp and --ramp-cycles apply to 'patterns-ramp' only");
     if (!a.json_path.empty()) check_output_path(a.json_path, a.force); // before hours of benchmarks, not after
     if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity")
         throw InputError("bench: --set applies to md-error, continuum and fidelity only (the continuum ladder of 'accuracy' "
@@ -235,6 +249,35 @@ int run_continuum_stress(const BenchArgs& a, const std::function<void(const std:
     return 0;
 }
 
+// The Gamma ramp of each scene given (default: both quasi-2D pattern scenes), one after the other.
+int run_patterns_ramp(const BenchArgs& a, const std::function<void(const std::string&)>& log) {
+    validation::PatternRampOptions o;
+    o.log = log;
+    if (a.quick) {
+        o.gamma_low = 2.6;
+        o.gamma_high = 3.0;
+        o.step = 0.2;
+        o.wait = 2;
+        o.average = 4;
+    }
+    if (!a.ramp.empty()) {
+        o.gamma_low = a.ramp[0];
+        o.gamma_high = a.ramp[1];
+        o.step = a.ramp[2];
+    }
+    if (!a.ramp_cycles.empty()) {
+        o.wait = a.ramp_cycles[0];
+        o.average = a.ramp_cycles[1];
+    }
+    const std::vector<std::string> scenes =
+        a.cases.empty() ? std::vector<std::string>{"pattern-quasi2d-frictional", "pattern-quasi2d-frictionless"} : a.cases;
+    for (const auto& sc : scenes) {
+        o.scene = sc;
+        fmt::print("{}\n", validation::format_pattern_ramp(validation::pattern_ramp(o)));
+    }
+    return 0;
+}
+
 int run_bench(const BenchArgs& a) {
     auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     check_bench_options(a);
@@ -263,6 +306,7 @@ int run_bench(const BenchArgs& a) {
     if (a.what == "accuracy" || a.what == "all") run_accuracy(a, a.what == "all" ? &continuum_rows : nullptr, log);
     if (a.what == "md-stress") return run_md_stress(a, log);
     if (a.what == "continuum-stress") return run_continuum_stress(a, log);
+    if (a.what == "patterns-ramp") return run_patterns_ramp(a, log);
     return 0;
 }
 

@@ -9,6 +9,7 @@
 
 #include "md/engine.hpp"
 #include "md/envelope.hpp"
+#include "validation/md_cycles.hpp"
 #include "md/initial_state.hpp"
 #include "shock/scene.hpp"
 #include "validation/run_timer.hpp"
@@ -36,31 +37,6 @@ void finish(MdBenchResult& r, const Engine<F>& e, const md::Counters& k0, const 
     r.us_per_event = r.events > 0 ? 1e6 * r.cpu_seconds / r.events : 0;
     r.bytes_per_particle = e.bytes_per_particle(true); // what the run holds allocated
     r.friction = F;
-}
-
-// Whole cycles of the plate scene, as simulate() runs them (reorder, run, rebase), no sampling.
-template <bool F>
-void cycles(Engine<F>& e, int n) {
-    const double T = e.config().period();
-    for (int c = 0; c < n; ++c) {
-        e.reorder();
-        e.run_until(T);
-        e.rebase(T);
-    }
-}
-
-// The same cycles with the envelope recorded once a cycle at ft = 1/4, as `granshock patterns` does
-// (md/simulation.cpp): the trajectory is the same, so the collisions are too, and the time is the cost.
-template <bool F>
-void cycles_with_envelope(Engine<F>& e, int n, md::EnvelopeRecorder& rec) {
-    const double T = e.config().period();
-    for (int c = 0; c < n; ++c) {
-        e.reorder();
-        e.run_until(T * rec.phase());
-        rec.record(rec.first_cycle() + rec.recorded(), e, T * rec.phase());
-        e.run_until(T);
-        e.rebase(T);
-    }
 }
 
 // `repeats` intervals measured by `one` back to back; the median interval (by CPU rate) is the result.
@@ -99,11 +75,15 @@ MdBenchResult bench_scene(const std::string& name, const Scene& s, int warm, int
     run(warm);
     return measured(name, s.grains, repeats, [&](MdBenchResult& r) {
         const md::Counters k0 = e.counters();
+        const double env0 = rec ? rec->seconds() : 0.0;
         const Timer t;
         run(measure);
         finish(r, e, k0, t);
         r.seconds_per_cycle = r.cpu_seconds / measure;
-        if (rec) r.bytes_per_particle += rec->work_bytes_per_particle();
+        if (rec) {
+            r.bytes_per_particle += rec->work_bytes_per_particle();
+            r.envelope_seconds = rec->seconds() - env0;
+        }
     });
 }
 
@@ -191,6 +171,12 @@ std::string format_bench_md(const std::vector<MdBenchResult>& rs) {
                       r.us_per_event, r.collisions > 0 ? r.events / r.collisions : 0.0, r.bytes_per_particle,
                       r.seconds_per_cycle, r.repeats, r.rate_min / 1e6, r.rate_max / 1e6);
         s += b;
+        if (r.envelope_seconds > 0) {
+            s.pop_back();
+            std::snprintf(b, sizeof b, "  envelope %.3f s = %.2f %% of the wall time\n", r.envelope_seconds,
+                          r.wall_seconds > 0 ? 100.0 * r.envelope_seconds / r.wall_seconds : 0.0);
+            s += b;
+        }
     }
     return s;
 }

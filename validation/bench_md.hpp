@@ -40,6 +40,7 @@ struct MdBenchResult {
     double bytes_per_particle = 0;    // engine memory (state, calendar, cells, spin) per particle
     int repeats = 1;                  // intervals measured; the fields above are the median one's
     double rate_min = 0, rate_max = 0;// slowest and fastest interval (collisions per CPU second)
+    double envelope_seconds = 0;      // *-envelope cases: wall time spent recording the envelope in the interval
 };
 
 // Throws std::invalid_argument for an unknown case name.

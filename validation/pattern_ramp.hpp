@@ -1,0 +1,47 @@
+#pragma once
+// The Γ ramp of a pattern scene (`granshock bench patterns-ramp`): Γ stepped up from gamma_low to
+// gamma_high and back down at fixed f*, each step continuing from the last one's state, waiting `wait`
+// cycles and then recording the envelope over `average` cycles; per step the pattern's amplitude,
+// wavelength, kind and period (docs/physics.md §7). Up against down shows the onset and its hysteresis.
+//
+// The plate z_p = A [1 - cos(omega t)] is at rest at its lowest point at every cycle boundary whatever A
+// is, so changing Γ there (at fixed f*, the frequency stays and A = Γ g / omega^2 changes) moves nothing
+// discontinuously. The engine's cell grid is the one of the highest Γ throughout, so that every step's
+// engine takes the previous state as it is.
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace granshock::validation {
+
+struct PatternRampOptions {
+    std::string scene = "pattern-quasi2d-frictional"; // an embedded name or a file
+    double gamma_low = 2.0, gamma_high = 3.2, step = 0.1;
+    int wait = 10, average = 10; // cycles per step; the first step also runs the scene's transient cycles
+    std::function<void(const std::string&)> log;
+};
+
+struct PatternRampPoint {
+    double gamma = 0;
+    bool up = true;
+    double amplitude = 0, wavelength = 0; // sigma
+    std::string kind;
+    int period = 0;
+    double cpu_seconds = 0;
+};
+
+struct PatternRampResult {
+    std::string scene;
+    bool friction = false;
+    int grains = 0;
+    std::vector<PatternRampPoint> points; // up, then down
+    double cpu_seconds = 0, wall_seconds = 0;
+};
+
+// Throws InputError for a bad scene or range (gamma_low > 0, gamma_low < gamma_high, step > 0, wait >= 0,
+// average >= 1).
+PatternRampResult pattern_ramp(const PatternRampOptions& o);
+
+std::string format_pattern_ramp(const PatternRampResult& r);
+
+} // namespace granshock::validation

@@ -110,7 +110,7 @@ void add_bench_options(CLI::App* cmd, BenchArgs& a) {
                                                    "patterns-ramp: scenes (default: both quasi-2D pattern scenes)",
                                                    fmt::join(validation::md_bench_case_names(), ", ")));
     cmd->add_option("--set", a.sets, "md-error: override a scene key in every scene; continuum: in every ladder run, not the "
-                                     "reference; fidelity: in every continuum run, not the MD (repeatable)")->type_name("KEY=VALUE");
+                                     "reference; fidelity: in every continuum run, not the MD; patterns-ramp: in every step (repeatable)")->type_name("KEY=VALUE");
     cmd->add_option("--cycles", a.cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
                                           "reference (default 5 10 20 40 80; --quick 2 4 8)")
         ->delimiter(',');
@@ -127,7 +127,7 @@ void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     cmd->add_option("--limiter", a.c_limiters, "continuum: slope limiters of the ladder (default vanleer, the scenes' default)")->delimiter(',');
     cmd->add_option("--reference-cells", a.c_ref_cells, "continuum: cells of the (uniform, sundials rtol 1e-7) reference "
                                                         "(default 3200)");
-    cmd->add_option("--ramp", a.ramp, "patterns-ramp: LOW,HIGH,STEP of Gamma, up and back down (default 2.0,3.2,0.1; --quick "
+    cmd->add_option("--ramp", a.ramp, "patterns-ramp: LOW,HIGH,STEP of Gamma, up and back down (default 2.4,3.2,0.1; --quick "
                                       "2.6,3.0,0.2)")
         ->delimiter(',')
         ->expected(3);
@@ -152,8 +152,8 @@ void check_bench_options(const BenchArgs& a) {
     if ((!a.ramp.empty() || !a.ramp_cycles.empty()) && a.what != "patterns-ramp")
         throw InputError("bench: --ramp and --ramp-cycles apply to 'patterns-ramp' only");
     if (!a.json_path.empty()) check_output_path(a.json_path, a.force); // before hours of benchmarks, not after
-    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity")
-        throw InputError("bench: --set applies to md-error, continuum and fidelity only (the continuum ladder of 'accuracy' "
+    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity" && a.what != "patterns-ramp")
+        throw InputError("bench: --set applies to md-error, continuum, fidelity and patterns-ramp only (the continuum ladder of 'accuracy' "
                          "runs the scenes as they are, so MD and continuum would differ)");
     const bool c_opts = !a.c_cells.empty() || !a.c_rtols.empty() || !a.c_backends.empty() || !a.c_limiters.empty() ||
                         a.c_ref_cells > 0 || !a.c_ref_dir.empty();
@@ -253,6 +253,7 @@ int run_continuum_stress(const BenchArgs& a, const std::function<void(const std:
 int run_patterns_ramp(const BenchArgs& a, const std::function<void(const std::string&)>& log) {
     validation::PatternRampOptions o;
     o.log = log;
+    for (const auto& kv : a.sets) o.overrides.push_back(parse_override(kv));
     if (a.quick) {
         o.gamma_low = 2.6;
         o.gamma_high = 3.0;

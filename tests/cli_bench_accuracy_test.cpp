@@ -43,7 +43,7 @@ TEST(CliBench, BadOptionsAreInputErrorsBeforeAnyRun) {
     EXPECT_NE(r.out.find("--json"), std::string::npos) << r.out;
     r = run(std::string("bench accuracy ") + small_layer);
     EXPECT_EQ(r.code, 2) << r.out;
-    EXPECT_NE(r.out.find("--set applies to md-error, continuum and fidelity only"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("--set applies to md-error, continuum, fidelity and patterns-ramp only"), std::string::npos) << r.out;
     r = run("bench md --md-dir x");
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("apply to 'fidelity' only"), std::string::npos) << r.out;

@@ -101,6 +101,18 @@ TEST(CliPatterns, BadInputIsExitTwoAndWritesNothing) {
     EXPECT_EQ(text, "keep");
 }
 
+TEST(CliPatterns, TheRampRefusesBadOptions) {
+    const Result a = run("bench md --case cube-4000 --ramp 2,3,0.1");
+    EXPECT_EQ(a.code, 2) << a.out;
+    EXPECT_NE(a.out.find("--ramp"), std::string::npos) << a.out;
+    const Result b = run("bench patterns-ramp --ramp 3,2,0.1");
+    EXPECT_EQ(b.code, 2) << b.out;
+    EXPECT_NE(b.out.find("range"), std::string::npos) << b.out;
+    const Result c = run("bench patterns-ramp --ramp 2.4,3.0,0.2 --ramp-cycles 1,0");
+    EXPECT_EQ(c.code, 2) << c.out;
+    EXPECT_NE(c.out.find("average"), std::string::npos) << c.out;
+}
+
 // A good file, then the same file with one thing broken: the reader names the object (exit 2 from the CLI).
 PatternFile good_file() {
     PatternFile f;

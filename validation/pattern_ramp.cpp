@@ -19,7 +19,13 @@ namespace granshock::validation {
 
 namespace {
 
-Scene at_gamma(const std::string& scene, double gamma) { return load_scene(scene, {{"drive.gamma", fmt::format("{:.6g}", gamma)}}); }
+// The scene at Γ: the TC safety net on, then the options' overrides, then Γ.
+Scene at_gamma(const PatternRampOptions& o, double gamma) {
+    std::vector<std::pair<std::string, std::string>> ov = {{"md.tc", "1e-4"}};
+    ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());
+    ov.emplace_back("drive.gamma", fmt::format("{:.6g}", gamma));
+    return load_scene(o.scene, ov);
+}
 
 // The steps: gamma_low + i step up to gamma_high, then back down (each value from its index, no drift).
 std::vector<std::pair<double, bool>> steps(const PatternRampOptions& o) {
@@ -32,10 +38,10 @@ std::vector<std::pair<double, bool>> steps(const PatternRampOptions& o) {
 
 template <bool F>
 void ramp(const PatternRampOptions& o, PatternRampResult& res) {
-    const double grid_height = md::EngineConfig::from_scene(at_gamma(o.scene, o.gamma_high)).grid_height;
+    const double grid_height = md::EngineConfig::from_scene(at_gamma(o, o.gamma_high)).grid_height;
     std::string state; // the last step's engine state
     for (const auto& [gamma, up] : steps(o)) {
-        const Scene s = at_gamma(o.scene, gamma);
+        const Scene s = at_gamma(o, gamma);
         md::EngineConfig cfg = md::EngineConfig::from_scene(s);
         cfg.grid_height = grid_height;
         md::Engine<F> e(cfg);
@@ -50,6 +56,7 @@ void ramp(const PatternRampOptions& o, PatternRampResult& res) {
             md::ByteReader r(state);
             e.load_state(r);
         }
+        const double tc0 = static_cast<double>(e.counters().tc_firings); // the loaded state carries the counters
         cycles(e, wait);
         md::EnvelopeRecorder rec(md::envelope_grid(s), s.grains, 0, o.average);
         cycles_with_envelope(e, o.average, rec);
@@ -65,6 +72,7 @@ void ramp(const PatternRampOptions& o, PatternRampResult& res) {
         p.kind = pattern_kind_name(a.kind);
         p.period = a.period;
         p.cpu_seconds = t.cpu();
+        p.tc_firings = static_cast<double>(e.counters().tc_firings) - tc0;
         res.points.push_back(p);
         if (o.log) o.log(fmt::format("patterns-ramp {}: Gamma {:.2f} {}: amplitude {:.3f}, wavelength {:.2f}, {}, period {} ({:.1f} s)",
                                      res.scene, gamma, up ? "up" : "down", p.amplitude, p.wavelength, p.kind, p.period, p.cpu_seconds));
@@ -79,7 +87,7 @@ PatternRampResult pattern_ramp(const PatternRampOptions& o) {
                                      o.gamma_low, o.gamma_high, o.step));
     if (o.wait < 0 || o.average < 1)
         throw InputError(fmt::format("patterns-ramp: cycles per step need wait >= 0 and average >= 1 (got {}, {})", o.wait, o.average));
-    const Scene s = at_gamma(o.scene, o.gamma_high); // refuses a bad scene before any work
+    const Scene s = at_gamma(o, o.gamma_high); // refuses a bad scene before any work
     if (s.sidewalls != Sidewalls::none) throw InputError("patterns-ramp: box.sidewalls must be \"none\"");
     PatternRampResult res;
     res.scene = s.name;
@@ -94,11 +102,11 @@ PatternRampResult pattern_ramp(const PatternRampOptions& o) {
 }
 
 std::string format_pattern_ramp(const PatternRampResult& r) {
-    std::string s = fmt::format("{} ({} grains, {}): {:.0f} s CPU, {:.0f} s wall\n  Gamma  dir   amplitude  wavelength  kind        period\n",
+    std::string s = fmt::format("{} ({} grains, {}): {:.0f} s CPU, {:.0f} s wall\n  Gamma  dir   amplitude  wavelength  kind        period  TC firings\n",
                                 r.scene, r.grains, r.friction ? "frictional" : "frictionless", r.cpu_seconds, r.wall_seconds);
     for (const auto& p : r.points)
-        s += fmt::format("  {:5.2f}  {:<4}  {:9.3f}  {:10.2f}  {:<10}  {:6d}\n", p.gamma, p.up ? "up" : "down", p.amplitude, p.wavelength,
-                         p.kind, p.period);
+        s += fmt::format("  {:5.2f}  {:<4}  {:9.3f}  {:10.2f}  {:<10}  {:6d}  {:10.0f}\n", p.gamma, p.up ? "up" : "down", p.amplitude,
+                         p.wavelength, p.kind, p.period, p.tc_firings);
     return s;
 }
 

@@ -21,7 +21,7 @@ namespace {
 
 // The scene at Γ: the TC safety net on, then the options' overrides, then Γ.
 Scene at_gamma(const PatternRampOptions& o, double gamma) {
-    std::vector<std::pair<std::string, std::string>> ov = {{"md.tc", "1e-4"}};
+    std::vector<std::pair<std::string, std::string>> ov = {{"md.tc", "1e-6"}};
     ov.insert(ov.end(), o.overrides.begin(), o.overrides.end());
     ov.emplace_back("drive.gamma", fmt::format("{:.6g}", gamma));
     return load_scene(o.scene, ov);

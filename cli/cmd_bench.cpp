@@ -17,6 +17,7 @@
 #include "validation/bench_errors.hpp"
 #include "validation/bench_fidelity.hpp"
 #include "validation/bench_md.hpp"
+#include "validation/pattern_ramp.hpp"
 #include "validation/stress_md.hpp"
 
 namespace granshock::cli {
@@ -94,21 +95,27 @@ struct BenchArgs {
     int c_ref_cells = 0;
     std::string c_ref_dir;
     FidelityArgs fid;
+    std::vector<double> ramp;       // patterns-ramp: LOW, HIGH, STEP of Gamma
+    std::vector<int> ramp_cycles;   // patterns-ramp: WAIT, AVERAGE cycles per step
 };
 
 void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     add_fidelity_options(cmd, a.fid);
-    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, errors, md-stress, continuum-stress or all "
-                                    "(md, continuum and accuracy; not the sweeps, not fidelity, not errors)")
+    cmd->add_option("what", a.what, "md, continuum, md-error, accuracy, fidelity, errors, md-stress, continuum-stress, "
+                                    "patterns-ramp or all (md, continuum and accuracy; not the sweeps, not fidelity, not "
+                                    "errors, not the ramp)")
         ->check(CLI::IsMember({"md", "continuum", "md-error", "accuracy", "fidelity", "errors", "md-stress", "continuum-stress",
+                               "patterns-ramp",
                                "all"}))
         ->capture_default_str();
     cmd->add_flag("--quick", a.quick, "Short measurements (smoke test)");
     cmd->add_option("--case", a.cases, fmt::format("md: cases to run ({}); md-error, accuracy and continuum: scenes (default: both "
-                                                   "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all)",
+                                                   "shock scenes); continuum-stress: case names, e.g. gamma=8 (default: all); "
+                                                   "patterns-ramp: scenes (default: both quasi-2D pattern scenes)",
                                                    fmt::join(validation::md_bench_case_names(), ", ")));
     cmd->add_option("--set", a.sets, "md-error, errors: override a scene key in every scene; continuum: in every ladder run, not the "
-                                     "reference; fidelity: in every continuum run, not the MD (repeatable)")->type_name("KEY=VALUE");
+                                     "reference; fidelity: in every continuum run, not the MD; patterns-ramp: in every step "
+                                     "(repeatable)")->type_name("KEY=VALUE");
     cmd->add_option("--cycles", a.cycles, "md-error, accuracy: cycles averaged per MD run, increasing; the last run is the "
                                           "reference (default 5 10 20 40 80; --quick 2 4 8); errors: cycles averaged per "
                                           "replica (default: the scene's cycles / --replicas)")
@@ -126,6 +133,13 @@ void add_bench_options(CLI::App* cmd, BenchArgs& a) {
     cmd->add_option("--limiter", a.c_limiters, "continuum: slope limiters of the ladder (default vanleer, the scenes' default)")->delimiter(',');
     cmd->add_option("--reference-cells", a.c_ref_cells, "continuum: cells of the (uniform, sundials rtol 1e-7) reference "
                                                         "(default 3200)");
+    cmd->add_option("--ramp", a.ramp, "patterns-ramp: LOW,HIGH,STEP of Gamma, up and back down (default 2.4,3.2,0.1; --quick "
+                                      "2.6,3.0,0.2)")
+        ->delimiter(',')
+        ->expected(3);
+    cmd->add_option("--ramp-cycles", a.ramp_cycles, "patterns-ramp: WAIT,AVERAGE cycles per step (default 10,10; --quick 2,4)")
+        ->delimiter(',')
+        ->expected(2);
     cmd->add_option("--reference-dir", a.c_ref_dir, "continuum: read the reference profiles from this directory if there, "
                                                     "else compute and store them there");
 }
@@ -142,9 +156,13 @@ void check_bench_options(const BenchArgs& a) {
         throw InputError("bench: --variant, --closure, --restitution, --plate and --friction apply to 'fidelity' only");
     if ((!f.md_dir.empty() || f.replicas != 4) && a.what != "fidelity" && a.what != "errors")
         throw InputError("bench: --md-dir and --replicas apply to 'fidelity' and 'errors' only");
+    if ((!a.ramp.empty() || !a.ramp_cycles.empty()) && a.what != "patterns-ramp")
+        throw InputError("bench: --ramp and --ramp-cycles apply to 'patterns-ramp' only");
     if (!a.json_path.empty()) check_output_path(a.json_path, a.force); // before hours of benchmarks, not after
-    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity" && a.what != "errors")
-        throw InputError("bench: --set applies to md-error, continuum, fidelity and errors only (the continuum ladder of 'accuracy' "
+    if (!a.sets.empty() && a.what != "md-error" && a.what != "continuum" && a.what != "fidelity" && a.what != "errors" &&
+        a.what != "patterns-ramp")
+        throw InputError("bench: --set applies to md-error, continuum, fidelity, errors and patterns-ramp only (the continuum "
+                         "ladder of 'accuracy' "
                          "runs the scenes as they are, so MD and continuum would differ)");
     const bool c_opts = !a.c_cells.empty() || !a.c_rtols.empty() || !a.c_backends.empty() || !a.c_limiters.empty() ||
                         a.c_ref_cells > 0 || !a.c_ref_dir.empty();
@@ -261,6 +279,36 @@ int run_errors(const BenchArgs& a, const std::function<void(const std::string&)>
     return r.pass() ? 0 : 1;
 }
 
+// The Gamma ramp of each scene given (default: both quasi-2D pattern scenes), one after the other.
+int run_patterns_ramp(const BenchArgs& a, const std::function<void(const std::string&)>& log) {
+    validation::PatternRampOptions o;
+    o.log = log;
+    for (const auto& kv : a.sets) o.overrides.push_back(parse_override(kv));
+    if (a.quick) {
+        o.gamma_low = 2.6;
+        o.gamma_high = 3.0;
+        o.step = 0.2;
+        o.wait = 2;
+        o.average = 4;
+    }
+    if (!a.ramp.empty()) {
+        o.gamma_low = a.ramp[0];
+        o.gamma_high = a.ramp[1];
+        o.step = a.ramp[2];
+    }
+    if (!a.ramp_cycles.empty()) {
+        o.wait = a.ramp_cycles[0];
+        o.average = a.ramp_cycles[1];
+    }
+    const std::vector<std::string> scenes =
+        a.cases.empty() ? std::vector<std::string>{"pattern-quasi2d-frictional", "pattern-quasi2d-frictionless"} : a.cases;
+    for (const auto& sc : scenes) {
+        o.scene = sc;
+        fmt::print("{}\n", validation::format_pattern_ramp(validation::pattern_ramp(o)));
+    }
+    return 0;
+}
+
 int run_bench(const BenchArgs& a) {
     auto log = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     check_bench_options(a);
@@ -290,6 +338,7 @@ int run_bench(const BenchArgs& a) {
     if (a.what == "accuracy" || a.what == "all") run_accuracy(a, a.what == "all" ? &continuum_rows : nullptr, log);
     if (a.what == "md-stress") return run_md_stress(a, log);
     if (a.what == "continuum-stress") return run_continuum_stress(a, log);
+    if (a.what == "patterns-ramp") return run_patterns_ramp(a, log);
     return 0;
 }
 

@@ -95,8 +95,8 @@ void add_commands(Commands& c) {
     using namespace granshock;
     c.app.require_subcommand(1);
     c.app.set_version_flag("--version", "granshock " GRANSHOCK_VERSION);
-    for (auto add : {cli::add_scene_command, cli::add_md_command, cli::add_continuum_command, cli::add_run_command,
-                     cli::add_sweep_command, cli::add_compare_command, cli::add_check_command, cli::add_bench_command}) {
+    for (auto add : {cli::add_scene_command, cli::add_md_command, cli::add_patterns_command, cli::add_continuum_command,
+                     cli::add_run_command, cli::add_sweep_command, cli::add_compare_command, cli::add_check_command, cli::add_bench_command}) {
         cli::Runner r = add(c.app);
         c.runners[c.app.get_subcommands({}).back()] = std::move(r);
     }

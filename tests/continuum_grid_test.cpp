@@ -96,7 +96,7 @@ TEST(Grid, BadParametersAreClearErrors) {
         make_faces("graded", spec(10, 1, 0.5, 2));
         ADD_FAILURE() << "unknown grid accepted";
     } catch (const std::invalid_argument& e) {
-        EXPECT_NE(std::string(e.what()).find("known: adapted, stretched, uniform"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("known: \"adapted\", \"stretched\", \"uniform\""), std::string::npos) << e.what();
     }
 }
 

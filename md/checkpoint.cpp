@@ -16,7 +16,7 @@ namespace granshock::md {
 namespace {
 
 constexpr char magic[8] = {'G', 'S', 'H', 'K', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t version = 2; // 2: the sampler keeps sphere-volume sums
+constexpr std::uint32_t version = 3; // 2: the sampler keeps sphere-volume sums; 3: the per-cycle series
 constexpr std::uint32_t byte_order = 0x01020304;
 constexpr std::size_t header_size = 8 + 4 + 4 + 8 + 8;
 
@@ -76,7 +76,8 @@ std::vector<ReplicaState> read_checkpoint(const std::string& path, const std::st
     const auto sum = h.get<std::uint64_t>("checksum");
     if (bom != byte_order) throw bad("written on a machine of another byte order");
     if (ver != version)
-        throw bad("format version " + std::to_string(ver) + ", this granshock reads version " + std::to_string(version));
+        throw bad("format version " + std::to_string(ver) + ", this granshock reads version " + std::to_string(version) +
+                  (ver < version ? " (written by an older granshock: run the scene again)" : ""));
     if (data.size() - header_size != len)
         throw bad("truncated or padded: header says " + std::to_string(len) + " payload bytes, file has " +
                   std::to_string(data.size() - header_size));

@@ -3,7 +3,7 @@
 // of every replica of a run at one cycle boundary, the effective scene text it was written for, and
 // a checksum. Layout (all integers little-endian, as on every machine this runs on):
 //   bytes 0-7    magic "GSHKCKPT"
-//   u32          format version (2)
+//   u32          format version (3)
 //   u32          byte-order mark 0x01020304
 //   u64          payload length L
 //   u64          FNV-1a 64 of the payload

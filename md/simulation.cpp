@@ -17,6 +17,7 @@
 #include "md/initial_state.hpp"
 #include "md/rng.hpp"
 #include "md/sampler.hpp"
+#include "md/series.hpp"
 #include "shock/errors.hpp"
 
 namespace granshock::md {
@@ -26,12 +27,14 @@ namespace {
 // What one replica contributes to the merged profile; shipped between ranks as bytes.
 struct ReplicaResult {
     Sampler smp;
+    Series series;
     Counters k, at_average;
     double worst_residual = 0, wall = 0, bytes_per_particle = 0;
 };
 
 void save_result(ByteWriter& w, const ReplicaResult& r) {
     r.smp.save(w);
+    r.series.save(w);
     save_counters(w, r.k);
     save_counters(w, r.at_average);
     w.put(r.worst_residual);
@@ -40,8 +43,9 @@ void save_result(ByteWriter& w, const ReplicaResult& r) {
 }
 
 ReplicaResult load_result(ByteReader& rd, const SamplerGrid& grid) {
-    ReplicaResult r{Sampler(grid), {}, {}, 0, 0, 0};
+    ReplicaResult r{Sampler(grid), {}, {}, {}, 0, 0, 0};
     r.smp.load(rd);
+    r.series.load(rd);
     r.k = load_counters(rd);
     r.at_average = load_counters(rd);
     rd.get(r.worst_residual, "replica result");
@@ -101,6 +105,9 @@ public:
         const EnergyReading e0 = eng_.energy(0.0);
         const Counters k0 = eng_.counters();
         const long long ev0 = k0.events;
+        // The series' snapshot is at phase 0, where the clock stands now (the cycle starts there).
+        PhaseZeroSnapshot snap(0.0, s_.lx * s_.ly);
+        eng_.for_each_at(0.0, [&](int, const typename Engine<F>::State& st) { snap.add(st.r, st.v, st.w); });
         for (int k = 0; k < P_; ++k) {
             const double ts = T_ * k / P_;
             eng_.run_until(ts, budget_ - (eng_.counters().events - ev0));
@@ -116,13 +123,14 @@ public:
                             (k1.dissipated_gw.value() - k0.dissipated_gw.value());
         worst_residual_ = std::max(worst_residual_, energy_balance_residual(e0, eng_.energy(T_), work, diss));
         if (averaging) smp_.end_cycle(block);
+        series_.add(reading(snap, k0, k1));
         eng_.set_impulse_sink(nullptr);
         eng_.rebase(T_);
         ++c_;
     }
 
     // State layout: i32 cycle index, f64 worst residual, counters at the start of averaging, f64 wall
-    // seconds so far, engine state, sampler accumulators.
+    // seconds so far, engine state, sampler accumulators, the series so far.
     std::string save() const {
         ByteWriter w;
         w.put(static_cast<std::int32_t>(c_));
@@ -131,6 +139,7 @@ public:
         w.put(wall());
         eng_.save_state(w);
         smp_.save(w);
+        series_.save(w);
         return w.take();
     }
     void load(const std::string& bytes) {
@@ -143,16 +152,30 @@ public:
         r.get(wall_before_, "loop state");
         eng_.load_state(r);
         smp_.load(r);
+        series_.load(r);
+        if (series_.cycles() != static_cast<std::size_t>(c_))
+            throw std::runtime_error("the series holds " + std::to_string(series_.cycles()) + " cycles, the cycle index is " +
+                                     std::to_string(c_));
         if (r.left() != 0) throw std::runtime_error("trailing bytes after the replica state");
     }
 
     ReplicaResult result() const {
-        ReplicaResult out{smp_, eng_.counters(), C_ == 0 ? eng_.counters() : at_average_, worst_residual_, wall(),
+        ReplicaResult out{smp_, series_, eng_.counters(), C_ == 0 ? eng_.counters() : at_average_, worst_residual_, wall(),
                           eng_.bytes_per_particle()};
         return out;
     }
 
 private:
+    // The cycle's series values: its collisions and plate impulse from the counters at its two ends.
+    CycleReading reading(const PhaseZeroSnapshot& snap, const Counters& k0, const Counters& k1) const {
+        CycleReading r;
+        snap.read(r);
+        r.collisions_gg = static_cast<double>(k1.pair_collisions - k0.pair_collisions);
+        r.collisions_gp = static_cast<double>(k1.plate_collisions - k0.plate_collisions);
+        r.collisions_gw = static_cast<double>(k1.wall_collisions - k0.wall_collisions);
+        r.plate_impulse = (k1.plate_impulse.value() - k0.plate_impulse.value()) / s_.grains;
+        return r;
+    }
     double wall() const {
         return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     }
@@ -160,6 +183,7 @@ private:
     EngineConfig cfg_;
     Engine<F> eng_;
     Sampler smp_;
+    Series series_;
     std::chrono::steady_clock::time_point wall0_;
     int P_ = 1, Ct_ = 0, C_ = 0, B_ = 1;
     double T_ = 1;
@@ -218,6 +242,9 @@ Profile merge(const Scene& s, const EngineConfig& cfg, bool F, const std::vector
     out.scene_source = s.source;
     out.granshock_version = GRANSHOCK_VERSION;
     smp.fill(out);
+    std::vector<const Series*> series;
+    for (const auto& p : parts) series.push_back(&p.series);
+    Series::fill(series, Ct, out);
 
     Counters k{}, a{};
     double worst = 0, wall = 0, deepest = 0, bpp = 0;

@@ -14,6 +14,10 @@
 // same profile (timing stats aside). Stats: "replicas" = K; counts are summed over replicas,
 // energy_balance_residual and deepest_overlap are maxima, wall_seconds is the largest replica's.
 //
+// Per-cycle series. Every cycle of every replica, transient ones included, adds one row to the
+// replica's series (md/series.hpp): collisions and plate impulse of the cycle, a snapshot at phase 0.
+// The merge stacks the replicas' series in replica order (the profile's `series`, [replica, cycle]).
+//
 // Checkpoints. With control.checkpoint_every = N > 0 the state of every replica (engine state,
 // sampler accumulators, cycle index, loop bookkeeping; see md/checkpoint.hpp for the file) is written
 // atomically to control.checkpoint_path after every N-th cycle; control.resume_path continues such a

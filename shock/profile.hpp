@@ -20,6 +20,12 @@ struct Field2 {
     bool empty() const { return v.empty(); }
 };
 
+// One per-cycle time series of an MD run: values [replica, cycle] (Field2's P = replicas, Z = cycles).
+struct CycleSeries {
+    Field2 v;
+    std::string units, long_name;
+};
+
 struct Profile {
     std::string engine;            // "md" or "continuum"
     std::string scene;             // effective scene, TOML text
@@ -45,6 +51,12 @@ struct Profile {
     std::vector<double> z_cm, z_cm_err;     // [P] centre-of-mass height; error empty if unknown
     std::vector<double> kinetic_energy;     // [P] translational KE per area (optional)
     std::vector<double> rotational_energy;  // [P] rotational KE per area (optional)
+
+    // Per-cycle time series (MD only; empty for the continuum): every cycle of the run, transient ones
+    // included, one row per replica; cycles from series_first_averaged_cycle on are the averaged ones.
+    // Comparisons and checks ignore them.
+    std::map<std::string, CycleSeries> series;
+    int series_first_averaged_cycle = 0;
 
     std::map<std::string, double> stats;           // run scalars, stored as attributes of /stats
     std::map<std::string, std::string> stats_text; // textual run facts (backend names, ...)

@@ -78,6 +78,25 @@ Handle put_dataset(hid_t file, const std::string& name, const std::vector<double
 
 struct Meta { const char* units; const char* long_name; };
 
+// The per-cycle series (MD): group /series with a /series/cycle scale, one [replica, cycle] dataset per
+// series, and the attribute first_averaged_cycle.
+void write_series(const Profile& p, hid_t file) {
+    if (p.series.empty()) return;
+    const std::size_t K = p.series.begin()->second.v.P, C = p.series.begin()->second.v.Z;
+    Handle g = checked(H5Gcreate2(file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group series");
+    put_double_attr(g.get(), "first_averaged_cycle", p.series_first_averaged_cycle);
+    std::vector<double> cycles(C);
+    for (std::size_t c = 0; c < C; ++c) cycles[c] = static_cast<double>(c);
+    Handle cycle = put_dataset(g.get(), "cycle", cycles, {C}, "1", "cycle of the run (0: the first transient cycle)");
+    check(H5DSset_scale(cycle.get(), "cycle"), "scale series/cycle");
+    for (const auto& [name, cs] : p.series) {
+        if (name == "cycle" || cs.v.P != K || cs.v.Z != C || cs.v.v.size() != K * C)
+            throw std::runtime_error(fmt::format("profile series {} has shape {}x{}, expected {}x{}", name, cs.v.P, cs.v.Z, K, C));
+        Handle ds = put_dataset(g.get(), name, cs.v.v, {K, C}, cs.units, cs.long_name);
+        check(H5DSattach_scale(ds.get(), cycle.get(), 1), "attach cycle to series/" + name);
+    }
+}
+
 void write_contents(const Profile& p, hid_t file_id) {
     const std::size_t P = p.P(), Z = p.Z();
     auto field_ok = [&](const Field2& f, const char* name) {
@@ -135,6 +154,8 @@ void write_contents(const Profile& p, hid_t file_id) {
         Handle ds = put_dataset(file, s.name, *s.v, {s.n}, s.m.units, s.m.long_name);
         check(H5DSattach_scale(ds.get(), s.scale, 0), std::string("attach scale to ") + s.name);
     }
+
+    write_series(p, file);
 
     Handle stats = checked(H5Gcreate2(file, "stats", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "group stats");
     for (const auto& [k, v] : p.stats) put_double_attr(stats.get(), k, v);
@@ -260,6 +281,66 @@ void validate_profile(const Profile& p, const std::string& path) {
     errors(p.z_cm_err, "z_cm_err");
 }
 
+// The group /series, when present: every dataset [replica, cycle] over the /series/cycle scale, values finite.
+void read_series(hid_t file, Profile& p, const std::string& path) {
+    if (H5Lexists(file, "series", H5P_DEFAULT) <= 0) return;
+    if (H5Oexists_by_name(file, "series", H5P_DEFAULT) <= 0)
+        throw InputError(fmt::format("{}: /series is a link to nothing (a damaged or hand-edited file)", path));
+    {
+        Handle obj = checked(H5Oopen(file, "series", H5P_DEFAULT), H5Oclose, "open /series");
+        if (H5Iget_type(obj.get()) != H5I_GROUP) throw InputError(fmt::format("{}: /series is not a group", path));
+    }
+    Handle g = checked(H5Gopen2(file, "series", H5P_DEFAULT), H5Gclose, "open /series");
+    std::vector<double> cycle;
+    std::vector<hsize_t> dims;
+    if (!get_dataset(file, "series/cycle", cycle, dims, path))
+        throw InputError(fmt::format("{}: has /series but no /series/cycle, its cycle scale", path));
+    if (dims.size() != 1) throw InputError(fmt::format("{}: /series/cycle is not one-dimensional", path));
+    for (std::size_t c = 0; c < cycle.size(); ++c)
+        if (cycle[c] != static_cast<double>(c))
+            throw InputError(fmt::format("{}: /series/cycle[{}] = {:g}, expected {}", path, c, cycle[c], c));
+    const std::size_t C = cycle.size();
+    if (H5Aexists(g.get(), "first_averaged_cycle") <= 0)
+        throw InputError(fmt::format("{}: /series has no attribute first_averaged_cycle", path));
+    {
+        Handle attr = checked(H5Aopen(g.get(), "first_averaged_cycle", H5P_DEFAULT), H5Aclose, "open first_averaged_cycle");
+        require_single_value(attr.get(), "/series first_averaged_cycle", path);
+        double first = -1;
+        if (H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &first) < 0 || !(first >= 0 && first <= static_cast<double>(C)) ||
+            first != std::floor(first))
+            throw InputError(fmt::format("{}: /series attribute first_averaged_cycle is not a cycle index in [0, {}]", path, C));
+        p.series_first_averaged_cycle = static_cast<int>(first);
+    }
+    H5G_info_t info;
+    check(H5Gget_info(g.get(), &info), "info of /series");
+    std::size_t K = 0;
+    for (hsize_t i = 0; i < info.nlinks; ++i) {
+        const ssize_t len = H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+        if (len < 0) throw InputError(fmt::format("{}: /series cannot be listed", path));
+        std::string name(static_cast<std::size_t>(len) + 1, '\0');
+        H5Lget_name_by_idx(g.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+        name.resize(static_cast<std::size_t>(len));
+        if (name == "cycle") continue;
+        const std::string full = "series/" + name;
+        CycleSeries cs;
+        get_dataset(file, full.c_str(), cs.v.v, dims, path);
+        if (dims.size() != 2 || dims[1] != C || dims[0] < 1 || (K > 0 && dims[0] != K))
+            throw InputError(fmt::format("{}: dataset /{} is not [replica{}, cycle={}]", path, full,
+                                         K > 0 ? fmt::format("={}", K) : std::string(), C));
+        K = static_cast<std::size_t>(dims[0]);
+        cs.v.P = K;
+        cs.v.Z = C;
+        for (std::size_t j = 0; j < cs.v.v.size(); ++j)
+            if (!std::isfinite(cs.v.v[j]))
+                throw InputError(fmt::format("{}: /{} holds {:g} at replica {}, cycle {}; series values are finite", path, full,
+                                             cs.v.v[j], j / C, j % C));
+        Handle ds = checked(H5Dopen2(file, full.c_str(), H5P_DEFAULT), H5Dclose, "open " + full);
+        if (H5Aexists(ds.get(), "units") > 0) cs.units = get_string_attr(ds.get(), "units", path);
+        if (H5Aexists(ds.get(), "long_name") > 0) cs.long_name = get_string_attr(ds.get(), "long_name", path);
+        p.series[name] = std::move(cs);
+    }
+}
+
 herr_t collect_attr(hid_t loc, const char* name, const H5A_info_t*, void* op) {
     (*static_cast<std::vector<std::string>*>(op)).emplace_back(name);
     return 0;
@@ -272,7 +353,10 @@ std::uint64_t expected_profile_bytes(const Scene& s) {
     const auto F = static_cast<std::uint64_t>(s.sampling.fine_phases);
     // Eight [P, Z] fields (nu, T, w, Theta and their errors), three fine-phase series, eight per-phase
     // series, the scales, and the scene text, attributes and HDF5's own structures.
-    return 8 * (8 * P * Z + 3 * F + 8 * P + P + Z) + 4 * s.source.size() + (256u << 10);
+    // The per-cycle series: eight values and the scale per cycle of one replica (more replicas are rare
+    // and fit the margin for a short run).
+    const auto cycles = static_cast<std::uint64_t>(s.sampling.cycles + s.sampling.transient_cycles);
+    return 8 * (8 * P * Z + 3 * F + 8 * P + P + Z + 9 * cycles) + 4 * s.source.size() + (256u << 10);
 }
 
 void write_profile(const Profile& p, const std::string& path, bool force) {
@@ -338,6 +422,7 @@ Profile read_profile(const std::string& path) {
     series("rotational_energy", p.rotational_energy, P);
 
     validate_profile(p, path);
+    read_series(file.get(), p, path);
 
     if (H5Lexists(file.get(), "stats", H5P_DEFAULT) > 0) {
         if (H5Oexists_by_name(file.get(), "stats", H5P_DEFAULT) <= 0)

@@ -79,8 +79,11 @@ TEST_P(MdCheckpoint, StoppedAndResumedRunIsBitwiseTheUninterruptedOne) {
         EXPECT_GT(f, 0.5);
         ++reports;
     };
-    expect_same_profile(a, md::simulate(s, resume));
+    const Profile resumed = md::simulate(s, resume);
+    expect_same_profile(a, resumed);
     EXPECT_EQ(reports, 2); // cycles 3 and 4 only
+    // The series (compared bitwise above) spans every cycle, those before the stop included.
+    EXPECT_EQ(resumed.series.at("z_cm").v.Z, static_cast<std::size_t>(s.sampling.transient_cycles + s.sampling.cycles));
 
     // Stopped during the transient (after cycle 1) and resumed: the same again.
     run_and_stop(s, ckpt, 1);
@@ -116,6 +119,13 @@ TEST(MdCheckpointFile, DamagedForeignAndMismatchedFilesAreClearErrors) {
     newer[8] = 9; // format version
     spit(bad, newer);
     EXPECT_NE(resume_error(s, bad).find("format version 9"), std::string::npos) << resume_error(s, bad);
+    // A file of the previous format (no per-cycle series): refused, saying so.
+    std::string older = bytes;
+    older[8] = 2;
+    spit(bad, older);
+    EXPECT_NE(resume_error(s, bad).find("format version 2, this granshock reads version 3 (written by an older granshock"),
+              std::string::npos)
+        << resume_error(s, bad);
 
     EXPECT_NE(resume_error(s, scratch("missing.ckpt")).find("cannot open"), std::string::npos);
 

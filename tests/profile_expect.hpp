@@ -20,6 +20,16 @@ inline void expect_same_profile(const granshock::Profile& a, const granshock::Pr
     EXPECT_EQ(a.z_cm_err, b.z_cm_err);
     EXPECT_EQ(a.kinetic_energy, b.kinetic_energy);
     EXPECT_EQ(a.rotational_energy, b.rotational_energy);
+    // The per-cycle series, every value of every replica and cycle.
+    EXPECT_EQ(a.series_first_averaged_cycle, b.series_first_averaged_cycle);
+    ASSERT_EQ(a.series.size(), b.series.size());
+    for (const auto& [name, sa] : a.series) {
+        ASSERT_EQ(b.series.count(name), 1u) << name;
+        const granshock::CycleSeries& sb = b.series.at(name);
+        EXPECT_EQ(sa.v.P, sb.v.P) << name;
+        EXPECT_EQ(sa.v.Z, sb.v.Z) << name;
+        EXPECT_EQ(sa.v.v, sb.v.v) << name;
+    }
     ASSERT_EQ(a.stats.size(), b.stats.size());
     for (const auto& [k, v] : a.stats) {
         // Memory counts capacities, which depend on allocation history (a resumed run grew less).

@@ -78,6 +78,11 @@ Profile sample_profile(bool with_errors, bool with_theta) {
     p.stats["collisions_per_grain_per_cycle_gg"] = 123.25;
     p.stats["energy_balance_residual"] = 1.5e-13;
     p.stats_text["integrator"] = "sundials-cvode";
+    if (with_errors) { // an MD profile: per-cycle series of 2 replicas over 5 cycles, 2 of them transient
+        p.series_first_averaged_cycle = 2;
+        p.series["z_cm"] = CycleSeries{random_field(2, 5, rng), "sigma", "centre-of-mass height at phase 0"};
+        p.series["collisions_gg"] = CycleSeries{random_field(2, 5, rng), "1", "grain-grain collisions in the cycle"};
+    }
     return p;
 }
 
@@ -138,6 +143,14 @@ TEST(ProfileIO, RoundTripsEveryDatasetAndAttribute) {
             EXPECT_EQ(q.rotational_energy, p.rotational_energy);
             EXPECT_EQ(q.stats, p.stats);
             EXPECT_EQ(q.stats_text, p.stats_text);
+            EXPECT_EQ(q.series_first_averaged_cycle, p.series_first_averaged_cycle);
+            ASSERT_EQ(q.series.size(), p.series.size());
+            for (const auto& [name, cs] : p.series) {
+                ASSERT_EQ(q.series.count(name), 1u) << name;
+                expect_same_field(q.series.at(name).v, cs.v, name.c_str());
+                EXPECT_EQ(q.series.at(name).units, cs.units);
+                EXPECT_EQ(q.series.at(name).long_name, cs.long_name);
+            }
             // The stored scene parses back into the same scene.
             EXPECT_EQ(effective_toml(parse_scene(q.scene, "stored")), p.scene);
             fs::remove(path);
@@ -174,6 +187,20 @@ TEST(ProfileIO, EveryDatasetHasUnitsLongNameAndDimensionScales) {
     EXPECT_GT(H5DSis_attached(zc, phase, 0), 0);
     H5Dclose(zc);
     EXPECT_EQ(attr_string(f, ".", "engine"), "md");
+    // The series: [replica, cycle] over the /series/cycle scale, with their attributes.
+    hid_t cycle = H5Dopen2(f, "series/cycle", H5P_DEFAULT);
+    EXPECT_GT(H5DSis_scale(cycle), 0);
+    for (const char* d : {"series/z_cm", "series/collisions_gg"}) {
+        hid_t ds = H5Dopen2(f, d, H5P_DEFAULT);
+        EXPECT_GT(H5DSis_attached(ds, cycle, 1), 0) << d;
+        H5Dclose(ds);
+        EXPECT_FALSE(attr_string(f, d, "units").empty()) << d;
+        EXPECT_FALSE(attr_string(f, d, "long_name").empty()) << d;
+    }
+    H5Dclose(cycle);
+    hid_t series = H5Gopen2(f, "series", H5P_DEFAULT);
+    EXPECT_GT(H5Aexists(series, "first_averaged_cycle"), 0);
+    H5Gclose(series);
     H5Dclose(phase); H5Dclose(z); H5Dclose(fine);
     H5Fclose(f);
 }
@@ -302,6 +329,34 @@ TEST(ProfileIO, ADamagedFileIsAnInputErrorNamingTheObject) {
                            replace_dataset(f, "plate_pressure", std::vector<double>(200, 1.0), {200});
                        }),
                        {"/plate_pressure", "no /phase_fine"});
+    // The per-cycle series: shapes, values, the scale and the averaging attribute.
+    expect_input_error(damaged_profile("series-shape.h5", [](hid_t f) {
+                           replace_dataset(f, "series/z_cm", std::vector<double>(8, 1.0), {2, 4});
+                       }),
+                       {"/series/z_cm", "cycle=5"});
+    expect_input_error(damaged_profile("series-replicas.h5", [](hid_t f) {
+                           replace_dataset(f, "series/z_cm", std::vector<double>(15, 1.0), {3, 5});
+                       }),
+                       {"/series/", "replica=", "cycle=5"});
+    expect_input_error(damaged_profile("series-nan.h5", [](hid_t f) {
+                           std::vector<double> v(10, 1.0);
+                           v[7] = std::numeric_limits<double>::quiet_NaN();
+                           replace_dataset(f, "series/z_cm", v, {2, 5});
+                       }),
+                       {"/series/z_cm", "replica 1, cycle 2", "finite"});
+    expect_input_error(damaged_profile("series-no-scale.h5", [](hid_t f) { H5Ldelete(f, "series/cycle", H5P_DEFAULT); }),
+                       {"/series/cycle", "scale"});
+    expect_input_error(damaged_profile("series-no-first.h5", [](hid_t f) {
+                           hid_t g = H5Gopen2(f, "series", H5P_DEFAULT);
+                           H5Adelete(g, "first_averaged_cycle");
+                           H5Gclose(g);
+                       }),
+                       {"/series", "first_averaged_cycle"});
+    expect_input_error(damaged_profile("series-dataset.h5", [](hid_t f) {
+                           H5Ldelete(f, "series", H5P_DEFAULT);
+                           replace_dataset(f, "series", {1.0}, {1});
+                       }),
+                       {"/series", "not a group"});
     expect_input_error(damaged_profile("phase-order.h5", [&](hid_t f) {
                            std::vector<double> ph = good.phase;
                            std::swap(ph[1], ph[2]);

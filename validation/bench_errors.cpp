@@ -26,7 +26,7 @@ using json = nlohmann::ordered_json;
 namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-constexpr char cache_magic[] = "granshock-md-raw-ensemble 1";
+constexpr char cache_magic[] = "granshock-md-raw-ensemble 2"; // 2: the results hold the per-cycle series
 
 // Accumulates the z-scores of one field.
 struct ZScores {

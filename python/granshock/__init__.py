@@ -7,6 +7,7 @@ are needed (no netCDF engine): the file is read with h5py and the Dataset is bui
     md = granshock.open_profile("md.h5")
     c = granshock.open_profile("continuum.h5")
     m = granshock.compare(c, md)      # per-phase E_nu, E_T, as `granshock compare` computes them
+    s = granshock.open_series("md.h5")  # the MD's per-cycle series, dims (replica, cycle)
 
 Conventions of the Dataset that open_profile returns (see python/README.md):
 
@@ -23,6 +24,11 @@ Conventions of the Dataset that open_profile returns (see python/README.md):
   ``granshock_version``) as they are, and every attribute of ``/stats`` flattened with the prefix
   ``stats_`` (``ds.attrs["stats_wall_seconds"]``; flat, so that ``ds.to_netcdf`` can write them).
   ``stats(ds)`` gives them back as a dict without the prefix.
+
+The MD's per-cycle time series (the file's group /series) are a Dataset of their own, from open_series:
+one data variable per series with dims ``(replica, cycle)``, coordinates ``replica`` (0..K-1) and
+``cycle`` (the run's cycles, transient ones included), the attribute ``first_averaged_cycle`` and a
+boolean coordinate ``averaged`` on ``cycle``. open_profile leaves them out (they are not on its grids).
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ import h5py
 import numpy as np
 import xarray as xr
 
-__all__ = ["open_profile", "compare", "stats", "ProfileError", "__version__"]
+__all__ = ["open_profile", "open_series", "compare", "stats", "ProfileError", "__version__"]
 __version__ = "0.1.0"
 
 # The dimension scales of a profile file, in the order they are looked for.
@@ -179,6 +185,43 @@ def open_profile(path, mask_empty=True) -> xr.Dataset:
     ds = xr.Dataset(data_vars=data, coords=coords, attrs=attrs)
     ds.attrs["source_file"] = path
     return ds
+
+
+def open_series(path) -> xr.Dataset:
+    """The per-cycle time series of an MD profile file (group /series) as an xarray.Dataset with dims
+    (replica, cycle); see the module docstring. A profile without series (a continuum profile, or an MD
+    file of an older granshock) gives an empty Dataset. Raises ProfileError for a file that is not a
+    profile file or whose /series is damaged (a series not [replica, cycle], no /series/cycle)."""
+    open_profile(path)  # the same checks of the file as a whole
+    path = os.fspath(path)
+    with h5py.File(path, "r") as f:
+        if "series" not in f:
+            return xr.Dataset(attrs={"source_file": path})
+        g = f["series"]
+        if not isinstance(g, h5py.Group):
+            raise ProfileError(f"{path}: damaged profile file (/series is not a group)")
+        if "cycle" not in g or not isinstance(g["cycle"], h5py.Dataset) or g["cycle"].ndim != 1:
+            raise ProfileError(f"{path}: damaged profile file (no 1-d /series/cycle scale)")
+        if "first_averaged_cycle" not in g.attrs:
+            raise ProfileError(f"{path}: damaged profile file (/series has no first_averaged_cycle)")
+        cycle = g["cycle"][()].astype(float)
+        first = int(_attr(g.attrs["first_averaged_cycle"]))
+        data = {}
+        K = None
+        for name, obj in g.items():
+            if name == "cycle" or not isinstance(obj, h5py.Dataset):
+                continue
+            if obj.ndim != 2 or obj.shape[1] != cycle.size or (K is not None and obj.shape[0] != K):
+                raise ProfileError(f"{path}: damaged profile file (/series/{name} has shape {obj.shape}, "
+                                   f"expected [replica, cycle={cycle.size}])")
+            K = obj.shape[0]
+            data[name] = xr.Variable(("replica", "cycle"), np.asarray(obj[()], dtype=float), attrs=_var_attrs(obj))
+        coords = {"cycle": xr.Variable(("cycle",), cycle, attrs=_var_attrs(g["cycle"])),
+                  "replica": np.arange(K or 0),
+                  "averaged": xr.Variable(("cycle",), cycle >= first,
+                                          attrs={"long_name": "cycle is one of the averaged ones"})}
+    return xr.Dataset(data_vars=data, coords=coords,
+                      attrs={"first_averaged_cycle": first, "source_file": path})
 
 
 def _var_attrs(d):

@@ -136,6 +136,44 @@ def test_frictional_theta(files):
     assert np.isfinite(ds["Theta"].values[~empty]).all()
 
 
+def test_series_of_md_files(files, md):
+    s = granshock.open_series(files["md"])
+    assert s.attrs["first_averaged_cycle"] == 2
+    assert s["z_cm"].dims == ("replica", "cycle")
+    assert s.sizes == {"replica": 1, "cycle": 5}
+    assert list(s["cycle"].values) == [0, 1, 2, 3, 4]
+    assert list(s["averaged"].values) == [False, False, True, True, True]
+    for name in ("collisions_gg", "collisions_gp", "collisions_gw", "plate_impulse", "z_cm", "kinetic_energy",
+                 "rotational_energy", "slab_fraction_max"):
+        assert name in s, name
+        assert s[name].attrs["units"] and s[name].attrs["long_name"], name
+    # The averaged cycles' z_cm at phase 0 is the profile's z_cm at phase 0 (the same snapshots).
+    zc = s["z_cm"].where(s["averaged"], drop=True).mean().item()
+    assert zc == pytest.approx(md["z_cm"].values[0], rel=1e-12)
+    # Every collision of the run is in one cycle.
+    total = sum(s[n].values.sum() for n in ("collisions_gg", "collisions_gp", "collisions_gw"))
+    assert total == granshock.stats(md)["collisions"]
+    assert "series" not in md and not any(v.startswith("series") for v in md.data_vars)
+    sf = granshock.open_series(files["md_frictional"])
+    # The grains start without spin; collisions with friction spin them up from the first cycle on.
+    assert (sf["rotational_energy"].values[:, 0] == 0).all()
+    assert (sf["rotational_energy"].values[:, 1:] > 0).all()
+
+
+def test_continuum_has_no_series(files):
+    s = granshock.open_series(files["continuum"])
+    assert len(s.data_vars) == 0
+
+
+def test_damaged_series_is_a_profile_error(files, tmp_path):
+    bad = tmp_path / "bad_series.h5"
+    bad.write_bytes(Path(files["md"]).read_bytes())
+    with h5py.File(bad, "r+") as f:
+        del f["series/cycle"]
+    with pytest.raises(granshock.ProfileError, match="series/cycle"):
+        granshock.open_series(bad)
+
+
 def test_continuum_not_masked(cont):
     for f in FIELDS:
         assert np.isfinite(cont[f].values).all()

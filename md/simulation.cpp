@@ -18,6 +18,7 @@
 #include "md/rng.hpp"
 #include "md/sampler.hpp"
 #include "md/series.hpp"
+#include "md/stationarity.hpp"
 #include "shock/errors.hpp"
 
 namespace granshock::md {
@@ -245,6 +246,7 @@ Profile merge(const Scene& s, const EngineConfig& cfg, bool F, const std::vector
     std::vector<const Series*> series;
     for (const auto& p : parts) series.push_back(&p.series);
     Series::fill(series, Ct, out);
+    add_stationarity(out, s.grains);
 
     Counters k{}, a{};
     double worst = 0, wall = 0, deepest = 0, bpp = 0;

@@ -96,7 +96,7 @@ void add_stationarity(Profile& out, int grains) {
     if (n < static_cast<std::size_t>(min_cycles)) {
         st["stationary"] = 0;
         out.stats_text["stationarity_evidence"] =
-            fmt::format("not tested: {} averaged cycles, the tests need at least {}", n, min_cycles);
+            fmt::format("not tested: {} averaged cycle{}, the tests need at least {}", n, n == 1 ? "" : "s", min_cycles);
         return;
     }
     bool ok = true;

@@ -18,6 +18,8 @@
 #include "md/initial_state.hpp"
 #include "md/rng.hpp"
 #include "md/sampler.hpp"
+#include "md/series.hpp"
+#include "md/stationarity.hpp"
 #include "shock/errors.hpp"
 
 namespace granshock::md {
@@ -27,12 +29,14 @@ namespace {
 // What one replica contributes to the merged profile; shipped between ranks as bytes.
 struct ReplicaResult {
     Sampler smp;
+    Series series;
     Counters k, at_average;
     double worst_residual = 0, wall = 0, bytes_per_particle = 0;
 };
 
 void save_result(ByteWriter& w, const ReplicaResult& r) {
     r.smp.save(w);
+    r.series.save(w);
     save_counters(w, r.k);
     save_counters(w, r.at_average);
     w.put(r.worst_residual);
@@ -41,8 +45,9 @@ void save_result(ByteWriter& w, const ReplicaResult& r) {
 }
 
 ReplicaResult load_result(ByteReader& rd, const SamplerGrid& grid) {
-    ReplicaResult r{Sampler(grid), {}, {}, 0, 0, 0};
+    ReplicaResult r{Sampler(grid), {}, {}, {}, 0, 0, 0};
     r.smp.load(rd);
+    r.series.load(rd);
     r.k = load_counters(rd);
     r.at_average = load_counters(rd);
     rd.get(r.worst_residual, "replica result");
@@ -103,6 +108,9 @@ public:
         const EnergyReading e0 = eng_.energy(0.0);
         const Counters k0 = eng_.counters();
         const long long ev0 = k0.events;
+        // The series' snapshot is at phase 0, where the clock stands now (the cycle starts there).
+        PhaseZeroSnapshot snap(0.0, s_.lx * s_.ly);
+        eng_.for_each_at(0.0, [&](int, const typename Engine<F>::State& st) { snap.add(st.r, st.v, st.w); });
         // The envelope's instant is one more stop, in time order among the sampling phases.
         bool envelope_due = env_ && env_->records(c);
         const double te = env_ ? T_ * env_->phase() : 0.0;
@@ -129,13 +137,14 @@ public:
                             (k1.dissipated_gw.value() - k0.dissipated_gw.value());
         worst_residual_ = std::max(worst_residual_, energy_balance_residual(e0, eng_.energy(T_), work, diss));
         if (averaging) smp_.end_cycle(block);
+        series_.add(reading(snap, k0, k1));
         eng_.set_impulse_sink(nullptr);
         eng_.rebase(T_);
         ++c_;
     }
 
     // State layout: i32 cycle index, f64 worst residual, counters at the start of averaging, f64 wall
-    // seconds so far, engine state, sampler accumulators, and with an envelope its record.
+    // seconds so far, engine state, sampler accumulators, the series so far, and with an envelope its record.
     std::string save() const {
         ByteWriter w;
         w.put(static_cast<std::int32_t>(c_));
@@ -144,6 +153,7 @@ public:
         w.put(wall());
         eng_.save_state(w);
         smp_.save(w);
+        series_.save(w);
         if (env_) env_->save(w);
         return w.take();
     }
@@ -157,17 +167,31 @@ public:
         r.get(wall_before_, "loop state");
         eng_.load_state(r);
         smp_.load(r);
+        series_.load(r);
+        if (series_.cycles() != static_cast<std::size_t>(c_))
+            throw std::runtime_error("the series holds " + std::to_string(series_.cycles()) + " cycles, the cycle index is " +
+                                     std::to_string(c_));
         if (env_) env_->load(r);
         if (r.left() != 0) throw std::runtime_error("trailing bytes after the replica state");
     }
 
     ReplicaResult result() const {
-        ReplicaResult out{smp_, eng_.counters(), C_ == 0 ? eng_.counters() : at_average_, worst_residual_, wall(),
+        ReplicaResult out{smp_, series_, eng_.counters(), C_ == 0 ? eng_.counters() : at_average_, worst_residual_, wall(),
                           eng_.bytes_per_particle()};
         return out;
     }
 
 private:
+    // The cycle's series values: its collisions and plate impulse from the counters at its two ends.
+    CycleReading reading(const PhaseZeroSnapshot& snap, const Counters& k0, const Counters& k1) const {
+        CycleReading r;
+        snap.read(r);
+        r.collisions_gg = static_cast<double>(k1.pair_collisions - k0.pair_collisions);
+        r.collisions_gp = static_cast<double>(k1.plate_collisions - k0.plate_collisions);
+        r.collisions_gw = static_cast<double>(k1.wall_collisions - k0.wall_collisions);
+        r.plate_impulse = (k1.plate_impulse.value() - k0.plate_impulse.value()) / s_.grains;
+        return r;
+    }
     double wall() const {
         return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
     }
@@ -176,6 +200,7 @@ private:
     Engine<F> eng_;
     Sampler smp_;
     EnvelopeRecorder* env_;
+    Series series_;
     std::chrono::steady_clock::time_point wall0_;
     int P_ = 1, Ct_ = 0, C_ = 0, B_ = 1;
     double T_ = 1;
@@ -235,6 +260,10 @@ Profile merge(const Scene& s, const EngineConfig& cfg, bool F, const std::vector
     out.scene_source = s.source;
     out.granshock_version = GRANSHOCK_VERSION;
     smp.fill(out);
+    std::vector<const Series*> series;
+    for (const auto& p : parts) series.push_back(&p.series);
+    Series::fill(series, Ct, out);
+    add_stationarity(out, s.grains);
 
     Counters k{}, a{};
     double worst = 0, wall = 0, deepest = 0, bpp = 0;

@@ -1,3 +1,9 @@
+// The engine's event loop: the cell grid and its bookkeeping, prediction, the plate and the walls, the
+// collision events and the calendar. Its other roles have files of their own: engine_checks.cpp (energy,
+// momentum, the overlap and order checks), engine_reorder.cpp (renumbering along the cells) and
+// engine_state.cpp (saving and loading the state). The hot path stays in this one translation unit, so
+// that the compiler can inline across it (the plate, the walls and the cell updates are called from the
+// event loop once per event).
 #include "md/engine.hpp"
 
 #include <algorithm>
@@ -10,6 +16,7 @@
 
 #include "md/bytes.hpp"
 #include "md/collision.hpp"
+#include "md/engine_detail.hpp"
 #include "md/periodic.hpp"
 #include "md/roots.hpp"
 
@@ -28,16 +35,12 @@ inline bool wrap_cell(int& j, int n, bool periodic, double L, double& shift) {
     return true;
 }
 
-constexpr double inf = std::numeric_limits<double>::infinity();
+using detail::inf;
 // Cells are a hair wider than one diameter so that a contact can never straddle two cells' gap
 // by round-off in a particle's bookkept cell.
 constexpr double min_cell = 1.0 + 1e-6;
 
-std::string fmt_double(double x) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.17g", x);
-    return b;
-}
+using detail::fmt_double;
 
 const char* type_name(EventType t) {
     switch (t) {
@@ -222,22 +225,6 @@ void Engine<F>::set_state(const std::vector<Vec3>& r, const std::vector<Vec3>& v
     if (d > cfg_.max_overlap) bad("spheres overlap by " + fmt_double(d));
     clear_schedule();
     for (int i = 0; i < n_; ++i) predict(i);
-}
-
-// Inlined into every event: it is a handful of operations, and as a call it made the collision spill
-// its registers around each of its two streams.
-template <bool F>
-inline void Engine<F>::stream(int i, double t) {
-    Particle& p = part_[static_cast<std::size_t>(i)];
-    const double dt = t - p.t;
-    if (dt != 0.0) {
-        p.r.x += p.v.x * dt;
-        p.r.y += p.v.y * dt;
-        p.r.z += (p.v.z - 0.5 * g_ * dt) * dt;
-        p.v.z -= g_ * dt;
-        p.t = t;
-        ev_[static_cast<std::size_t>(i)].after_plate = false;
-    }
 }
 
 // The earliest event of particle i, which has been streamed to now. Candidates: leaving its cell
@@ -794,379 +781,6 @@ void Engine<F>::rebase(double dt) {
     for (auto& t : t_last_) t -= dt;
     queue_.shift(dt);
     now_ -= dt;
-}
-
-template <bool F>
-double Engine<F>::kinetic_energy(double t) const {
-    CompensatedSum s;
-    for (int i = 0; i < n_; ++i) s.add(0.5 * norm2(state_at(i, t).v));
-    return s.value();
-}
-
-template <bool F>
-double Engine<F>::rotational_energy(double t) const {
-    CompensatedSum s;
-    if constexpr (F)
-        for (const auto& w : spin_) s.add(0.5 * 0.25 * K_inertia * norm2(w));
-    return s.value();
-}
-
-template <bool F>
-EnergyReading Engine<F>::energy(double t) const {
-    CompensatedSum total, magnitude;
-    for (int i = 0; i < n_; ++i) {
-        const State st = state_at(i, t);
-        const double translation = 0.5 * norm2(st.v), potential = g_ * st.r.z;
-        double rotation = 0;
-        if constexpr (F) rotation = 0.5 * 0.25 * K_inertia * norm2(st.w);
-        // Each term on its own into the total, as rounded as it can be; the magnitude only sets a scale.
-        total.add(translation);
-        total.add(potential);
-        if constexpr (F) total.add(rotation);
-        magnitude.add(translation + rotation + std::abs(potential));
-    }
-    return {total.value(), magnitude.value()};
-}
-
-template <bool F>
-Vec3 Engine<F>::momentum(double t) const {
-    CompensatedSum x, y, z;
-    for (int i = 0; i < n_; ++i) {
-        const Vec3 v = state_at(i, t).v;
-        x.add(v.x);
-        y.add(v.y);
-        z.add(v.z);
-    }
-    return {x.value(), y.value(), z.value()};
-}
-
-// Every sphere j in the 27 cells around sphere i's cell, with the minimum-image separation r_i - r_j at
-// time t. Used by the checking mode only (the hot path has its own screened loop).
-template <bool F>
-template <class Visit>
-void Engine<F>::visit_neighbours(int i, double t, const Vec3& ri, Visit&& visit) const {
-    const int c = cell_[static_cast<std::size_t>(i)];
-    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int jx = ix + dx, jy = iy + dy, jz = iz + dz;
-                if (!per_x_ && (jx < 0 || jx >= nx_)) continue;
-                if (!per_y_ && (jy < 0 || jy >= ny_)) continue;
-                if (!per_z_ && (jz < 0 || jz >= nz_)) continue;
-                jx = (jx + nx_) % nx_;
-                jy = (jy + ny_) % ny_;
-                jz = (jz + nz_) % nz_;
-                for (int j = head_[static_cast<std::size_t>((jz * ny_ + jy) * nx_ + jx)]; j >= 0; j = next_[static_cast<std::size_t>(j)]) {
-                    if (j == i) continue;
-                    Vec3 dr = ri - state_at(j, t).r;
-                    if (per_x_) dr.x = min_image(dr.x, cfg_.lx);
-                    if (per_y_) dr.y = min_image(dr.y, cfg_.ly);
-                    if (per_z_) dr.z = min_image(dr.z, cfg_.lz);
-                    visit(j, dr);
-                }
-            }
-}
-
-// Deepest overlap of sphere i at time t with its neighbours and the plate/walls; reports the partner.
-template <bool F>
-void Engine<F>::check_particle(int i) const {
-    const double t = now_;
-    const State si = state_at(i, t);
-    const int c = cell_[static_cast<std::size_t>(i)];
-    const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
-    visit_neighbours(i, t, si.r, [&](int j, const Vec3& dr) {
-        const double ov = 1.0 - norm(dr);
-        if (ov > cfg_.max_overlap)
-            fail("check: spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(ov));
-    });
-    if (cfg_.plate) {
-        const double ov = plate_z(t) + 0.5 - si.r.z;
-        if (ov > cfg_.max_overlap) fail("check: sphere " + std::to_string(i) + " overlaps the plate by " + fmt_double(ov));
-    }
-    if (!per_x_ && (si.r.x < 0.5 - cfg_.max_overlap || si.r.x > cfg_.lx - 0.5 + cfg_.max_overlap))
-        fail("check: sphere " + std::to_string(i) + " is through a sidewall");
-    if (!per_y_ && (si.r.y < 0.5 - cfg_.max_overlap || si.r.y > cfg_.ly - 0.5 + cfg_.max_overlap))
-        fail("check: sphere " + std::to_string(i) + " is through a sidewall");
-    // The particle's bookkept cell must match its position up to round-off.
-    const double tol = 1e-9;
-    auto in_cell = [&](double x, double cs, double h, int k, int n, bool open_top) {
-        return x >= k * cs - h - tol && (open_top && k == n - 1 ? true : x <= (k + 1) * cs + h + tol);
-    };
-    if (!in_cell(si.r.x, cx_, hx_, ix, nx_, false) || !in_cell(si.r.y, cy_, hy_, iy, ny_, false) ||
-        !in_cell(si.r.z, cz_, hz_, iz, nz_, !per_z_))
-        fail("check: sphere " + std::to_string(i) + " has left its cell without a crossing event");
-}
-
-template <bool F>
-double Engine<F>::deepest_overlap_now(double t) const {
-    double worst = 0;
-    for (int i = 0; i < n_; ++i) {
-        const State si = state_at(i, t);
-        visit_neighbours(i, t, si.r, [&](int j, const Vec3& dr) {
-            if (j > i) worst = std::max(worst, 1.0 - norm(dr));
-        });
-        if (cfg_.plate) worst = std::max(worst, plate_z(t) + 0.5 - si.r.z);
-    }
-    return worst;
-}
-
-template <bool F>
-void Engine<F>::check_all(double t) const {
-    const double d = deepest_overlap_now(t);
-    if (d > cfg_.max_overlap) fail("check: an overlap of " + fmt_double(d) + " at time " + fmt_double(t));
-}
-
-template <bool F>
-double Engine<F>::bytes_per_particle(bool allocated) const {
-    double b = sizeof(Particle) + sizeof(Event) + queue_.bytes_per_particle(allocated) + 2 * sizeof(int) + sizeof(int) +
-               sizeof(std::uint32_t); // + the cell lists, cell_ and count_
-    if constexpr (F) b += sizeof(Vec3);
-    if (cfg_.tc > 0) b += sizeof(double);
-    b += static_cast<double>(head_.size() * sizeof(int)) / n_;
-    return b;
-}
-
-template <bool F>
-void Engine<F>::reorder() {
-    // Order along a Z-order (Morton) curve through the cells: particles that share a cell, and
-    // mostly those of neighbouring cells in all three directions, become neighbours in memory.
-    auto spread = [](std::uint64_t x) { // the bits of x moved to every third position
-        x &= 0x1fffff;
-        x = (x | x << 32) & 0x1f00000000ffffULL;
-        x = (x | x << 16) & 0x1f0000ff0000ffULL;
-        x = (x | x << 8) & 0x100f00f00f00f00fULL;
-        x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
-        x = (x | x << 2) & 0x1249249249249249ULL;
-        return x;
-    };
-    std::vector<std::uint64_t> key(static_cast<std::size_t>(n_));
-    for (int i = 0; i < n_; ++i) {
-        const int c = cell_[static_cast<std::size_t>(i)];
-        const auto ix = static_cast<std::uint64_t>(c % nx_), iy = static_cast<std::uint64_t>((c / nx_) % ny_),
-                   iz = static_cast<std::uint64_t>(c / (nx_ * ny_));
-        key[static_cast<std::size_t>(i)] = spread(ix) | spread(iy) << 1 | spread(iz) << 2;
-    }
-    std::vector<int> order(static_cast<std::size_t>(n_));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
-    });
-    // Stream everyone to now so the renumbered state starts from one time.
-    for (int i = 0; i < n_; ++i) stream(i, now_);
-    std::vector<Particle> np(static_cast<std::size_t>(n_));
-    std::vector<Vec3> nw;
-    std::vector<double> nt;
-    std::vector<Event> nev(static_cast<std::size_t>(n_));
-    std::vector<int> ncell(static_cast<std::size_t>(n_));
-    for (int k = 0; k < n_; ++k) {
-        const auto o = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
-        np[static_cast<std::size_t>(k)] = part_[o];
-        nev[static_cast<std::size_t>(k)] = ev_[o];
-        ncell[static_cast<std::size_t>(k)] = cell_[o];
-    }
-    if constexpr (F) {
-        nw.resize(static_cast<std::size_t>(n_));
-        for (int k = 0; k < n_; ++k) nw[static_cast<std::size_t>(k)] = spin_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
-        spin_.swap(nw);
-    }
-    if (!t_last_.empty()) {
-        nt.resize(static_cast<std::size_t>(n_));
-        for (int k = 0; k < n_; ++k) nt[static_cast<std::size_t>(k)] = t_last_[static_cast<std::size_t>(order[static_cast<std::size_t>(k)])];
-        t_last_.swap(nt);
-    }
-    part_.swap(np);
-    std::fill(head_.begin(), head_.end(), -1);
-    for (int k = n_ - 1; k >= 0; --k) {
-        cell_insert(k, ncell[static_cast<std::size_t>(k)]);
-        count_[static_cast<std::size_t>(k)] = 0; // all predictions are renewed below
-        nev[static_cast<std::size_t>(k)].type = EventType::none;
-        ev_[static_cast<std::size_t>(k)] = nev[static_cast<std::size_t>(k)];
-    }
-    clear_schedule();
-    for (int i = 0; i < n_; ++i) predict(i);
-}
-
-void save_counters(ByteWriter& w, const Counters& k) {
-    for (long long x : {k.events, k.pair_collisions, k.plate_collisions, k.wall_collisions, k.cell_crossings,
-                        k.stale_events, k.zero_delay_events, k.not_approaching, k.soft_plate_contacts, k.tc_firings,
-                        k.sticking_gg, k.sticking_gw})
-        w.put(x);
-    w.put(k.deepest_overlap);
-    w.put(k.widest_gap);
-    for (const CompensatedSum* c : {&k.plate_work, &k.plate_impulse, &k.dissipated_gg, &k.dissipated_gw}) {
-        w.put(c->sum);
-        w.put(c->c);
-    }
-}
-
-Counters load_counters(ByteReader& r) {
-    Counters k;
-    for (long long* x : {&k.events, &k.pair_collisions, &k.plate_collisions, &k.wall_collisions, &k.cell_crossings,
-                         &k.stale_events, &k.zero_delay_events, &k.not_approaching, &k.soft_plate_contacts,
-                         &k.tc_firings, &k.sticking_gg, &k.sticking_gw}) {
-        r.get(*x, "counters");
-        // Counts are sums of events: never negative, and far below 2^53 (they are summed over replicas
-        // and read as doubles); a saved value outside that is a damaged file, not a count.
-        if (*x < 0 || *x > (1LL << 53))
-            throw std::runtime_error("saved counters: a count of " + std::to_string(*x) + " is not a number of events");
-    }
-    r.get(k.deepest_overlap, "counters");
-    r.get(k.widest_gap, "counters");
-    for (CompensatedSum* c : {&k.plate_work, &k.plate_impulse, &k.dissipated_gg, &k.dissipated_gw}) {
-        r.get(c->sum, "counters");
-        r.get(c->c, "counters");
-    }
-    for (double x : {k.deepest_overlap, k.widest_gap, k.plate_work.sum, k.plate_work.c, k.plate_impulse.sum,
-                     k.plate_impulse.c, k.dissipated_gg.sum, k.dissipated_gg.c, k.dissipated_gw.sum, k.dissipated_gw.c})
-        if (!std::isfinite(x)) throw std::runtime_error("saved counters: a non-finite energy, impulse or overlap");
-    return k;
-}
-
-template <bool F>
-void Engine<F>::save_state(ByteWriter& w) const {
-    w.put(static_cast<std::int32_t>(n_));
-    w.put(static_cast<std::uint8_t>(F));
-    w.put(static_cast<std::uint8_t>(cfg_.tc > 0));
-    w.put(now_);
-    w.put(same_time_run_);
-    // Field by field: the padding of the cache-line struct must not reach the file.
-    for (int i = 0; i < n_; ++i) {
-        const Particle& p = part_[static_cast<std::size_t>(i)];
-        const Event& e = ev_[static_cast<std::size_t>(i)];
-        w.put(p.r.x); w.put(p.r.y); w.put(p.r.z); w.put(p.t);
-        w.put(p.v.x); w.put(p.v.y); w.put(p.v.z);
-        w.put(static_cast<std::int32_t>(cell_[static_cast<std::size_t>(i)]));
-        w.put(count_[static_cast<std::size_t>(i)]);
-        w.put(static_cast<std::int32_t>(e.partner));
-        w.put(e.partner_count);
-        w.put(static_cast<std::uint8_t>(e.type));
-        w.put(static_cast<std::uint8_t>(e.after_plate));
-        if constexpr (F) {
-            const Vec3& s = spin_[static_cast<std::size_t>(i)];
-            w.put(s.x); w.put(s.y); w.put(s.z);
-        }
-        if (cfg_.tc > 0) w.put(t_last_[static_cast<std::size_t>(i)]);
-    }
-    save_counters(w, ctr_);
-}
-
-// A loaded state must be one a run can be in, or it fails later and far from its cause (a sidewall
-// overlap, a particle outside its cell, a stall after a million events, a non-finite plate time). The
-// criteria are those the run itself keeps: every value finite; each particle's own time at or before
-// the clock; at the clock, each particle within its bookkept cell up to the cell margin (so a periodic
-// coordinate lies in [0, L) up to that margin: a particle changes cell, and wraps, only the margin past
-// a face), inside the sidewalls and above the plate, and no pair of neighbours overlapping, within
-// md.max_overlap (the checks of check_particle and deepest_overlap_now). O(N): the pair sweep walks the
-// cell grid, after every particle's cell is known to match its position.
-template <bool F>
-void Engine<F>::validate_loaded() const {
-    auto bad = [](int i, const std::string& m) {
-        throw std::runtime_error("md engine: saved state: " + (i >= 0 ? "particle " + std::to_string(i) + " " : std::string()) + m);
-    };
-    auto finite3 = [&](int i, const char* what, const Vec3& a) {
-        const char* axis[3] = {"x", "y", "z"};
-        const double c[3] = {a.x, a.y, a.z};
-        for (int k = 0; k < 3; ++k)
-            if (!std::isfinite(c[k])) bad(i, std::string("has a non-finite ") + what + " (" + axis[k] + " = " + fmt_double(c[k]) + ")");
-    };
-    if (!std::isfinite(now_)) bad(-1, "the clock is not finite (" + fmt_double(now_) + ")");
-    const double zp = cfg_.plate ? plate_z(now_) : 0.0;
-    const double tol = 1e-9; // as check_particle's cell test
-    for (int i = 0; i < n_; ++i) {
-        const Particle& p = part_[static_cast<std::size_t>(i)];
-        finite3(i, "position", p.r);
-        finite3(i, "velocity", p.v);
-        if constexpr (F) finite3(i, "spin", spin_[static_cast<std::size_t>(i)]);
-        if (!std::isfinite(p.t)) bad(i, "has a non-finite own time (" + fmt_double(p.t) + ")");
-        if (p.t > now_) bad(i, "has its own time " + fmt_double(p.t) + " after the clock " + fmt_double(now_));
-        if (cfg_.tc > 0) {
-            const double tl = t_last_[static_cast<std::size_t>(i)];
-            if (std::isnan(tl) || tl > now_)
-                bad(i, "has its last collision time " + fmt_double(tl) + " after the clock " + fmt_double(now_));
-        }
-        const State s = state_at(i, now_);
-        finite3(i, "position at the clock time", s.r);
-        finite3(i, "velocity at the clock time", s.v);
-        const int c = cell_[static_cast<std::size_t>(i)];
-        const int ix = c % nx_, iy = (c / nx_) % ny_, iz = c / (nx_ * ny_);
-        // One axis: through a sidewall, outside the box, or outside its bookkept cell k (width cs, margin h).
-        // The value at the clock, and the saved one when the particle's own time is earlier.
-        auto value = [&](const char* name, double x, double saved) {
-            return std::string("at ") + name + " = " + fmt_double(x) +
-                   (p.t != now_ ? std::string(" at the clock (saved ") + name + " = " + fmt_double(saved) + " at its own time " +
-                                      fmt_double(p.t) + ")"
-                                : std::string());
-        };
-        auto axis = [&](const char* name, double x, double saved, double L, bool wall, double cs, double h, int k, int n,
-                        bool open_top) {
-            const std::string at = value(name, x, saved);
-            if (wall && (x < 0.5 - cfg_.max_overlap || x > L - 0.5 + cfg_.max_overlap))
-                bad(i, at + " overlaps a sidewall (the centres' range is [0.5, " + fmt_double(L - 0.5) + "])");
-            if (!wall && !open_top && !(x >= -h - tol && x <= L + h + tol))
-                bad(i, at + " lies outside the periodic box [0, " + fmt_double(L) + ")");
-            if (!(x >= k * cs - h - tol && (open_top && k == n - 1 ? true : x <= (k + 1) * cs + h + tol)))
-                bad(i, at + " lies outside its cell (" + name + " index " + std::to_string(k) + " of " + std::to_string(n) +
-                           ", [" + fmt_double(k * cs) + ", " + fmt_double((k + 1) * cs) + "] with a margin of " + fmt_double(h) + ")");
-        };
-        if (cfg_.plate && zp + 0.5 - s.r.z > cfg_.max_overlap)
-            bad(i, value("z", s.r.z, p.r.z) + " overlaps the plate (at height " + fmt_double(zp) + ") by " +
-                       fmt_double(zp + 0.5 - s.r.z) + " (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")");
-        axis("x", s.r.x, p.r.x, cfg_.lx, !per_x_, cx_, hx_, ix, nx_, false);
-        axis("y", s.r.y, p.r.y, cfg_.ly, !per_y_, cy_, hy_, iy, ny_, false);
-        axis("z", s.r.z, p.r.z, per_z_ ? cfg_.lz : inf, false, cz_, hz_, iz, nz_, !per_z_);
-    }
-    for (int i = 0; i < n_; ++i)
-        visit_neighbours(i, now_, state_at(i, now_).r, [&](int j, const Vec3& dr) {
-            const double ov = 1.0 - norm(dr);
-            if (j > i && ov > cfg_.max_overlap)
-                bad(-1, "spheres " + std::to_string(i) + " and " + std::to_string(j) + " overlap by " + fmt_double(ov) +
-                            " (limit md.max_overlap = " + fmt_double(cfg_.max_overlap) + ")");
-        });
-}
-
-template <bool F>
-void Engine<F>::load_state(ByteReader& r) {
-    const auto n = r.get<std::int32_t>("engine size");
-    const auto f = r.get<std::uint8_t>("engine path");
-    const auto tc = r.get<std::uint8_t>("engine TC flag");
-    if (n != n_ || f != static_cast<std::uint8_t>(F) || tc != static_cast<std::uint8_t>(cfg_.tc > 0))
-        throw std::runtime_error("md engine: saved state is for " + std::to_string(n) + " grains (" +
-                                 (f ? "frictional" : "frictionless") + "), this engine has " + std::to_string(n_) +
-                                 (F ? " (frictional)" : " (frictionless)"));
-    now_ = r.get<double>("clock");
-    same_time_run_ = r.get<long long>("clock");
-    const int ncell = static_cast<int>(head_.size());
-    std::fill(head_.begin(), head_.end(), -1);
-    for (int i = 0; i < n_; ++i) {
-        Particle& p = part_[static_cast<std::size_t>(i)];
-        Event& e = ev_[static_cast<std::size_t>(i)];
-        const char* what = "particles";
-        r.get(p.r.x, what); r.get(p.r.y, what); r.get(p.r.z, what); r.get(p.t, what);
-        r.get(p.v.x, what); r.get(p.v.y, what); r.get(p.v.z, what);
-        const int cell = r.get<std::int32_t>(what);
-        count_[static_cast<std::size_t>(i)] = r.get<std::uint32_t>(what);
-        e.partner = r.get<std::int32_t>(what);
-        e.partner_count = r.get<std::uint32_t>(what);
-        const auto type = r.get<std::uint8_t>(what);
-        e.after_plate = r.get<std::uint8_t>(what) != 0;
-        if (cell < 0 || cell >= ncell || e.partner < -1 || e.partner >= n_ ||
-            type > static_cast<std::uint8_t>(EventType::cross_zhi))
-            throw std::runtime_error("md engine: saved state of particle " + std::to_string(i) + " is invalid");
-        e.type = static_cast<EventType>(type);
-        if constexpr (F) {
-            Vec3& s = spin_[static_cast<std::size_t>(i)];
-            r.get(s.x, what); r.get(s.y, what); r.get(s.z, what);
-        }
-        if (cfg_.tc > 0) r.get(t_last_[static_cast<std::size_t>(i)], what);
-        cell_insert(i, cell);
-    }
-    const Counters saved = load_counters(r);
-    validate_loaded();
-    clear_schedule();
-    for (int i = 0; i < n_; ++i) predict(i);
-    // Rebuilding the calendar is not part of the run's history (predict counts zero-delay events).
-    ctr_ = saved;
 }
 
 template class Engine<false>;

@@ -190,7 +190,7 @@ private:
         bool after_plate;          // the particle's last event was a plate contact at its current time
     };
 
-    [[gnu::always_inline]] inline void stream(int i, double t); // defined in engine.cpp, its only user
+    [[gnu::always_inline]] inline void stream(int i, double t); // defined in engine_detail.hpp
     // predict(i), the hot path, in its steps (each inlined into it; see engine.cpp).
     struct CellIndex {
         int x, y, z;

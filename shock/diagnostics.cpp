@@ -320,9 +320,28 @@ double sd_of(const std::vector<double>& v) {
 
 bool has_errors(const Field2& e, const Field2& f) { return !e.empty() && e.v.size() == f.v.size(); }
 
-} // namespace
+// The point estimates of the searched diagnostics into the result (their errors come later).
+void take_searched(const Searched& s, ShockDiagnostics& d) {
+    d.impact = s.impact;
+    d.impact_phase.value = s.impact.phase;
+    d.front = s.front;
+    d.front_speed_lab.value = s.U_lab;
+    d.front_speed_plate.value = s.U_plate;
+    d.front_speed_lab_fit_se = s.se_lab;
+    d.front_speed_plate_fit_se = s.se_plate;
+    d.w_ahead_plate.value = s.w_ahead;
+    d.sound_speed_ahead.value = s.c_ahead;
+    d.mach.value = s.mach;
+    d.peak_T.value = s.peak_T;
+    d.peak_T_z.value = s.peak_z;
+    d.peak_T_phase.value = s.peak_phase;
+    d.notes = s.notes;
+    d.front.height_err.assign(d.front.index.size(), nan);
+}
 
-ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
+// The profile holds what the diagnostics read: phases, at least 3 increasing z bins, nu and T, and
+// optional w and errors of the grids' shape. InputError names what is wrong.
+void check_diagnosable(const Profile& p) {
     const std::size_t P = p.P(), Z = p.Z();
     if (P == 0 || Z < 3) throw InputError(fmt::format("shock diagnostics: the profile has {} phases and {} z bins (need >= 1 and >= 3)", P, Z));
     auto check_field = [&](const Field2& f, const char* name, bool required) {
@@ -341,36 +360,12 @@ ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
     check_field(p.w_err, "w_err", false);
     for (std::size_t i = 1; i < Z; ++i)
         if (!(p.z[i] > p.z[i - 1])) throw InputError("shock diagnostics: the z grid is not increasing");
-    const Scene scene = parse_scene(p.scene, "the profile's scene");
+}
 
-    ShockDiagnostics d;
-    d.frequency = scene.drive.frequency;
-    d.front_definition = fmt::format(
-        "height of the maximum of -d{0}/dz (centred differences, sub-bin refinement by a parabola through the logarithms) inside the layer "
-        "(nu >= {1:g}, below the height holding {2:g} of the mass), from the impact until the material-ahead window "
-        "[z_f + {3:g}, z_f + {3:g} + {4:g}] leaves the layer or the front weakens below {5:g} of its strength",
-        to_string(opt.front_field), opt.nu_layer, opt.top_mass_fraction, opt.ahead_offset, opt.ahead_window, opt.min_strength_fraction);
-
-    Context cx{&p, &scene.drive, &opt, opt.front_field == FrontField::T};
-    Fields base{&p.phase, &p.z, p.nu.v, p.T.v, p.w.v, p.plate_pressure, &p.phase_fine};
-    const Searched s = searched_diagnostics(cx, base);
-    d.impact = s.impact;
-    d.impact_phase.value = s.impact.phase;
-    d.front = s.front;
-    d.front_speed_lab.value = s.U_lab;
-    d.front_speed_plate.value = s.U_plate;
-    d.front_speed_lab_fit_se = s.se_lab;
-    d.front_speed_plate_fit_se = s.se_plate;
-    d.w_ahead_plate.value = s.w_ahead;
-    d.sound_speed_ahead.value = s.c_ahead;
-    d.mach.value = s.mach;
-    d.peak_T.value = s.peak_T;
-    d.peak_T_z.value = s.peak_z;
-    d.peak_T_phase.value = s.peak_phase;
-    d.notes = s.notes;
-    d.front.height_err.assign(d.front.index.size(), nan);
-
-    // ---- centre of mass and spread, with linear error propagation
+// Centre of mass and spread of nu over z at every phase, with linear error propagation from nu_err
+// (independent bins).
+void centre_of_mass(const Profile& p, ShockDiagnostics& d) {
+    const std::size_t P = p.P(), Z = p.Z();
     const bool nu_err = has_errors(p.nu_err, p.nu);
     d.z_cm.assign(P, nan);
     d.spread.assign(P, nan);
@@ -404,7 +399,14 @@ ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
         }
     }
 
-    // ---- resampled errors of the searched diagnostics
+}
+
+// The searched diagnostics' errors by resampling: `opt.replicas` copies of the profile, each value drawn
+// from a normal distribution with its standard error, searched again; the error is the spread over them.
+void resampled_errors(const Profile& p, const DiagnosticOptions& opt, const Context& cx, const Fields& base,
+                      const Searched& s, ShockDiagnostics& d) {
+    const std::size_t P = p.P();
+    const bool nu_err = has_errors(p.nu_err, p.nu);
     const bool T_err = has_errors(p.T_err, p.T), w_err = !p.w.empty() && has_errors(p.w_err, p.w);
     const bool p_err = !p.plate_pressure_err.empty() && p.plate_pressure_err.size() == p.plate_pressure.size();
     const bool any_err = nu_err || T_err || w_err || p_err;
@@ -463,13 +465,40 @@ ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
         d.error_method = "no error bars in the input: speeds and the Mach number carry the least-squares error from "
                          "the fit residuals, everything else has no error";
     }
+}
+
+// The fits' own least-squares errors are a floor of the speeds' and the Mach number's errors.
+void fit_error_floors(const Searched& s, ShockDiagnostics& d) {
     auto at_least = [](Estimate& e, double se) {
         if (std::isfinite(se) && !(e.err >= se)) e.err = se;
     };
     at_least(d.front_speed_lab, s.se_lab);
     at_least(d.front_speed_plate, s.se_plate);
     if (std::isfinite(s.c_ahead) && s.c_ahead > 0) at_least(d.mach, s.se_plate / s.c_ahead);
-    if (!p.nu_err.empty() && !nu_err) d.notes.push_back("nu_err does not match nu: ignored");
+}
+
+} // namespace
+
+ShockDiagnostics diagnose(const Profile& p, const DiagnosticOptions& opt) {
+    check_diagnosable(p);
+    const Scene scene = parse_scene(p.scene, "the profile's scene");
+
+    ShockDiagnostics d;
+    d.frequency = scene.drive.frequency;
+    d.front_definition = fmt::format(
+        "height of the maximum of -d{0}/dz (centred differences, sub-bin refinement by a parabola through the logarithms) inside the layer "
+        "(nu >= {1:g}, below the height holding {2:g} of the mass), from the impact until the material-ahead window "
+        "[z_f + {3:g}, z_f + {3:g} + {4:g}] leaves the layer or the front weakens below {5:g} of its strength",
+        to_string(opt.front_field), opt.nu_layer, opt.top_mass_fraction, opt.ahead_offset, opt.ahead_window, opt.min_strength_fraction);
+
+    const Context cx{&p, &scene.drive, &opt, opt.front_field == FrontField::T};
+    const Fields base{&p.phase, &p.z, p.nu.v, p.T.v, p.w.v, p.plate_pressure, &p.phase_fine};
+    const Searched s = searched_diagnostics(cx, base);
+    take_searched(s, d);
+    centre_of_mass(p, d);
+    resampled_errors(p, opt, cx, base, s, d);
+    fit_error_floors(s, d);
+    if (!p.nu_err.empty() && !has_errors(p.nu_err, p.nu)) d.notes.push_back("nu_err does not match nu: ignored");
     return d;
 }
 

@@ -26,6 +26,36 @@ struct FieldErrors {
     std::vector<double> err; // scratch: the errors of one value at every level
 };
 
+// What the blocking analysis found, in the run's stats: whether the errors reached their plateau, how
+// the replicas compare with a run's own blocks, and a note when the error bars may still be too small.
+void error_analysis_stats(const Blocking& bl, int B, const ErrorPool& nu, const ErrorPool& T, const ErrorPool& zcm,
+                          Profile& out) {
+    out.stats["md_error_plateau"] = nu.plateau() ? 1.0 : 0.0;
+    const int K = bl.replica_level() >= 0 ? bl.groups(bl.replica_level()) : 1;
+    if (K > 1) out.stats["md_error_between_replicas_nu"] = nu.between_replicas();
+    std::string note;
+    if (bl.merged_levels() < 3)
+        note = fmt::format("{} blocks per run are too few for the blocking analysis (it needs 32)", B / K);
+    else if (!nu.plateau())
+        note = fmt::format("the nu error bars still grow at the longest blocks of a run ({})", nu.describe(bl));
+    if (K > 1 && nu.between_replicas() > 1.25 * nu.within_runs())
+        note += fmt::format("{}the {} replicas differ by {:.2f} times the errors from within a run, more than the {:.2f} "
+                            "that merged blocks show: the runs settle into states they keep longer than a run",
+                            note.empty() ? "" : "; ", K, nu.between_replicas(), nu.within_runs());
+    if (!note.empty()) {
+        note += K >= Blocking::min_replicas
+                    ? fmt::format("; the errors use the replicas' spread, pooled over neighbouring bins (nu: {:.2f} "
+                                  "times the short blocks' errors over the field)", nu.scale())
+                    : fmt::format("; scaled by {:.2f} (over the field), the errors may still be too small: average more "
+                                  "cycles, or run at least {} replicas (--replicas or mpiexec -n K)", nu.scale(),
+                                  Blocking::min_replicas);
+        out.stats_text["md_error_note"] = note;
+    }
+    out.stats_text["md_error_blocking_nu"] = nu.describe(bl);
+    out.stats_text["md_error_blocking_T"] = T.describe(bl);
+    out.stats_text["md_error_blocking_z_cm"] = zcm.describe(bl);
+}
+
 } // namespace
 
 Sampler::Sampler(const SamplerGrid& g) : g_(g) {
@@ -141,8 +171,7 @@ void Sampler::fill(Profile& out) const {
     out.T_err.v = e_T.pool.errors();
     out.plate_pressure_err = e_p.pool.errors();
     out.z_cm_err = e_z.pool.errors();
-    const double f_nu = e_nu.pool.scale();
-    out.stats["md_error_scale_nu"] = f_nu;
+    out.stats["md_error_scale_nu"] = e_nu.pool.scale();
     out.stats["md_error_scale_nu_vol"] = e_nv.pool.scale();
     out.stats["md_error_scale_w"] = e_w.pool.scale();
     out.stats["md_error_scale_T"] = e_T.pool.scale();
@@ -152,30 +181,7 @@ void Sampler::fill(Profile& out) const {
         out.Theta_err.v = e_th.pool.errors();
         out.stats["md_error_scale_Theta"] = e_th.pool.scale();
     }
-    out.stats["md_error_plateau"] = e_nu.pool.plateau() ? 1.0 : 0.0;
-    const int K = bl.replica_level() >= 0 ? bl.groups(bl.replica_level()) : 1;
-    if (K > 1) out.stats["md_error_between_replicas_nu"] = e_nu.pool.between_replicas();
-    std::string note;
-    if (bl.merged_levels() < 3)
-        note = fmt::format("{} blocks per run are too few for the blocking analysis (it needs 32)", B / K);
-    else if (!e_nu.pool.plateau())
-        note = fmt::format("the nu error bars still grow at the longest blocks of a run ({})", e_nu.pool.describe(bl));
-    if (K > 1 && e_nu.pool.between_replicas() > 1.25 * e_nu.pool.within_runs())
-        note += fmt::format("{}the {} replicas differ by {:.2f} times the errors from within a run, more than the {:.2f} "
-                            "that merged blocks show: the runs settle into states they keep longer than a run",
-                            note.empty() ? "" : "; ", K, e_nu.pool.between_replicas(), e_nu.pool.within_runs());
-    if (!note.empty()) {
-        note += K >= Blocking::min_replicas
-                    ? fmt::format("; the errors use the replicas' spread, pooled over neighbouring bins (nu: {:.2f} "
-                                  "times the short blocks' errors over the field)", f_nu)
-                    : fmt::format("; scaled by {:.2f} (over the field), the errors may still be too small: average more "
-                                  "cycles, or run at least {} replicas (--replicas or mpiexec -n K)", f_nu,
-                                  Blocking::min_replicas);
-        out.stats_text["md_error_note"] = note;
-    }
-    out.stats_text["md_error_blocking_nu"] = e_nu.pool.describe(bl);
-    out.stats_text["md_error_blocking_T"] = e_T.pool.describe(bl);
-    out.stats_text["md_error_blocking_z_cm"] = e_z.pool.describe(bl);
+    error_analysis_stats(bl, B, e_nu.pool, e_T.pool, e_z.pool, out);
 }
 
 double Sampler::rot_to_trans_ke() const {

@@ -19,6 +19,7 @@
 #include "validation/metrics.hpp"
 #include "validation/report.hpp"
 #include "scratch_dir.hpp"
+#include "small_layer_scene.hpp"
 #include "cli_run_command.hpp"
 
 using namespace granshock;
@@ -428,3 +429,46 @@ TEST(ValidationReport, ErrorMapPutsTheErrorInItsBand) {
 }
 
 } // namespace
+
+// A short MD run (a few cycles, too few for the stationarity tests) carries its series and its verdict
+// "not tested": the report warns in its verdict and draws the series; an MD file without series (an older
+// file) says so and gets no warning; a continuum-only report has neither.
+TEST(ValidationReport, SeriesAndStationarityOfMdInputs) {
+    const fs::path dir = fresh_dir("series");
+    const std::string scene = granshock::testing::small_layer_scene(dir, false);
+    const std::string md = (dir / "md.h5").string();
+    const auto run = granshock::testing::run_granshock(fmt::format("md {} -o {} --force", scene, md));
+    ASSERT_EQ(run.code, 0) << run.out;
+    const Profile p = read_profile(md);
+    ASSERT_FALSE(p.series.empty());
+    ASSERT_EQ(p.stats.at("stationary"), 0.0);
+    const std::string evidence = p.stats_text.at("stationarity_evidence");
+    ASSERT_EQ(evidence.rfind("not tested", 0), 0u) << evidence;
+    ASSERT_TRUE(p.stats_text.count("md_error_note"));
+
+    const auto toys = make_inputs(dir); // MD-like files without series, continuum-like files
+    std::vector<ReportInput> in{ReportInput{md, "MD, short", "md", "frictionless"}, toys[0]};
+    write_report(in, (dir / "md").string(), ReportOptions{});
+    const std::string page = slurp(dir / "md" / "index.html");
+    const std::size_t at = page.find("<section id=\"verdict\">"), end = page.find("</section>", at);
+    ASSERT_NE(at, std::string::npos);
+    ASSERT_NE(end, std::string::npos);
+    const std::string v = page.substr(at, end - at);
+    EXPECT_NE(v.find("<b>MD, short</b>: not shown to be stationary"), std::string::npos) << v;
+    EXPECT_NE(v.find(evidence), std::string::npos) << v;
+    EXPECT_NE(v.find("<b>MD, short</b>: MD error bars may be too small"), std::string::npos) << v;
+    EXPECT_EQ(count(v, "not shown to be stationary"), 1u) << "the file without series has no verdict to warn of";
+    const std::size_t series = page.find("<h2 id=\"series\">Series</h2>");
+    ASSERT_NE(series, std::string::npos);
+    EXPECT_NE(page.find("href=\"#series\""), std::string::npos) << "the Series section is not in the contents";
+    EXPECT_NE(page.find("alt=\"series_0\" src=\"data:image/png;base64,", series), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir / "md" / "figures" / "series_0.png"));
+    EXPECT_EQ(page.find("alt=\"series_1\""), std::string::npos) << "a figure for the file without series";
+    EXPECT_NE(page.find("No series in this file", series), std::string::npos);
+
+    write_report({toys[1], toys[3]}, (dir / "continuum").string(), ReportOptions{});
+    const std::string cpage = slurp(dir / "continuum" / "index.html");
+    EXPECT_EQ(cpage.find("id=\"series\""), std::string::npos);
+    EXPECT_EQ(cpage.find("stationary"), std::string::npos);
+    EXPECT_EQ(cpage.find("No series in this file"), std::string::npos);
+}

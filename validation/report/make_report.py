@@ -114,6 +114,68 @@ def load_profile(path):
     return out
 
 
+# The MD's per-cycle series (docs/manual.md, the profile file's /series): drawn in this order, with the
+# unit each is stored in; a series of a newer file that is not listed here is drawn after these.
+SERIES_UNITS = [
+    ("collisions_gg", "grain–grain collisions per cycle"),
+    ("collisions_gp", "grain–plate collisions per cycle"),
+    ("collisions_gw", "grain–sidewall collisions per cycle"),
+    ("plate_impulse", "plate impulse per grain, m√(gσ)"),
+    ("z_cm", "z_cm at phase 0, σ"),
+    ("kinetic_energy", "kinetic energy per grain at phase 0, mgσ"),
+    ("rotational_energy", "rotational energy per grain at phase 0, mgσ"),
+    ("slab_fraction_max", "densest 1σ slab's volume fraction at phase 0"),
+]
+
+
+def load_series(path):
+    """The file's /series as (first_averaged_cycle, cycles, {name: [replica, cycle]}), or None without one."""
+    with h5py.File(path, "r") as f:
+        if "series" not in f:
+            return None
+        g = f["series"]
+        first = int(g.attrs["first_averaged_cycle"])
+        cycle = np.asarray(g["cycle"][...], dtype=float)
+        data = {name: np.asarray(g[name][...], dtype=float) for name in g if name != "cycle"}
+    known = [n for n, _ in SERIES_UNITS]
+    order = [n for n in known if n in data] + sorted(n for n in data if n not in known)
+    return first, cycle, {n: data[n] for n in order}
+
+
+def stationarity(inp):
+    """(stationary 1/0, its evidence) from an MD input's /stats; (None, None) for a file without the verdict."""
+    return inp.get("stats", {}).get("stationary"), inp.get("stats_text", {}).get("stationarity_evidence")
+
+
+def draw_series(page, inp, series, name):
+    first, cycle, data = series
+    units = dict(SERIES_UNITS)
+    n = len(data)
+    ncol = 2 if n > 1 else 1
+    nrow = (n + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(11, 2.3 * nrow + 0.6), squeeze=False, sharex=True)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    replicas = 0
+    for ax, (key, v) in zip(axes.flat, data.items()):
+        replicas = v.shape[0]
+        if first > 0:  # the transient: run, not averaged
+            ax.axvspan(cycle[0] - 0.5, first - 0.5, color="#bbbbbb", alpha=0.35, lw=0)
+        ax.axvline(first - 0.5, color="k", lw=0.8, ls="--")
+        for r in range(v.shape[0]):
+            ax.plot(cycle, v[r], lw=0.9, marker="." if v.shape[1] <= 40 else None, ms=3)
+        ax.set_title(f"{key}: {units[key]}" if key in units else key, fontsize=9)
+        ax.tick_params(labelsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("cycle")
+    fig.tight_layout()
+    averaged = int(len(cycle) - first)
+    page.figure(fig, name, f"{inp['label']}: the per-cycle series of the run, each of its {replicas} "
+                f"replica{'s' if replicas != 1 else ''} a line. Shaded: the {first} transient cycle"
+                f"{'s' if first != 1 else ''} (run, not averaged); right of the dashed line: the {averaged} averaged "
+                "cycles the profiles and errors come from. Values at phase 0 are taken at the start of each cycle.")
+
+
 def fmt_pm(v, e=None, digits=5):
     """value ± error, the error to two significant digits and the value to the same decimal place."""
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -465,6 +527,11 @@ def verdict_html(M):
             notes.setdefault(note, []).append(inp["label"])
     for note, labels in notes.items():
         warns.append(f"<b>{esc(' and '.join(labels))}</b>: MD error bars may be too small: {esc(note)}")
+    for inp in inputs:  # stationarity (MD files from the series on; older files and the continuum have none)
+        st, ev = stationarity(inp)
+        if st is not None and st != 1:
+            warns.append(f"<b>{esc(inp['label'])}</b>: not shown to be stationary, its averages may hold a transient "
+                         f"or a drift: {esc(ev or 'no evidence recorded')}")
     warns += [f"comparison skipped: {esc(w)}" for w in M.get("warnings") or []]
     if warns:
         out.append('<div class="warn"><b>Warnings</b><ul>' + "".join(f"<li>{w}</li>" for w in warns) + "</ul></div>")
@@ -554,6 +621,22 @@ def main(outdir):
                          tx.get("md_error_blocking_nu", ""), fmt_num(st.get("md_error_scale_nu", float("nan"))),
                          fmt_num(st.get("md_error_scale_T", float("nan"))), tx.get("md_error_note", "")])
         page.table(["MD run", "replicas", "blocks", "ν: ratio per level", "ν scale", "T scale", "note"], rows, cls="")
+
+        # ---- the per-cycle series: is what was averaged stationary? (docs/md-method.md, "Stationarity")
+        page.h(2, "Series", "series")
+        page.p("Each MD run's per-cycle series, transient cycles included; the verdict on stationarity under each "
+               "figure (the MSER transient test and the trend test on the averaged cycles).", "note")
+        for k, i in enumerate(mds):
+            page.h(3, i["label"], f"series-{k}")
+            ser = load_series(i["path"])
+            if ser is None:
+                page.p("No series in this file (written before profiles carried them).", "note")
+                continue
+            draw_series(page, i, ser, f"series_{k}")
+            st, ev = stationarity(i)
+            if st is not None:
+                page.p(f"{'stationary' if st == 1 else 'not shown to be stationary'}: {ev or 'no evidence recorded'}",
+                       None if st == 1 else "warn")
 
     # ---- profiles at selected phases
     def members(g):

@@ -41,6 +41,12 @@ Runner add_compare_command(CLI::App& app) {
         }
         validation::ReportOptions opt;
         opt.force = *force;
+        std::vector<std::string> words = {"granshock", "compare"};
+        words.insert(words.end(), files->begin(), files->end());
+        for (const auto& l : *labels) words.insert(words.end(), {"--label", l});
+        words.insert(words.end(), {"--report", *dir});
+        if (*force) words.push_back("--force");
+        opt.commands = {validation::shell_command_line(words)};
         const auto res = validation::write_report(inputs, *dir, opt);
         for (const auto& w : res.warnings) fmt::print("note: {}\n", w);
         fmt::print("{} comparisons\nreport: {}\nmetrics: {}\n", res.comparisons,

@@ -29,6 +29,25 @@ struct RunArgs {
     int jobs = 2;
 };
 
+// The job's own command line and every engine run's, as the report's "Reproduce" block shows them.
+std::vector<std::string> run_commands(const RunArgs& a, const validation::MainJobPlan& plan) {
+    std::vector<std::string> w = {"granshock", "run"};
+    w.insert(w.end(), a.scenes.begin(), a.scenes.end());
+    for (const auto& s : a.sets) w.insert(w.end(), {"--set", s});
+    w.insert(w.end(), {"-o", a.dir, "-j", std::to_string(a.jobs)});
+    if (a.quick) w.push_back("--quick");
+    if (a.no_benchmark) w.push_back("--no-benchmark");
+    if (a.force) w.push_back("--force");
+    std::vector<std::string> out = {validation::shell_command_line(w)};
+    for (const auto& r : plan.runs) {
+        std::vector<std::string> e = {"granshock"};
+        const auto args = validation::engine_run_args(r);
+        e.insert(e.end(), args.begin(), args.end());
+        out.push_back(validation::shell_command_line(e));
+    }
+    return out;
+}
+
 // Runs the plan's engine runs, `jobs` at a time, printing a line per finished run. A failed report run
 // stops the job; a failed coarse benchmark grid is only left out of the figure (returned).
 std::vector<std::string> run_plan(const validation::MainJobPlan& plan, int jobs_at_once, const fs::path& profiles) {
@@ -106,6 +125,7 @@ Runner add_run_command(CLI::App& app) {
         validation::ReportOptions opt;
         opt.force = true; // the directory is ours: checked above
         if (!a->no_benchmark) opt.benchmark = benchmark_points(plan, failed_points);
+        opt.commands = run_commands(*a, plan);
         const auto res = validation::write_report(plan.inputs, a->dir, opt);
         for (const auto& w : res.warnings) fmt::print("  note: {}\n", w);
         fmt::print("report: {}\n", fs::absolute(res.index_html).string());

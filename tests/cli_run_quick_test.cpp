@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -26,6 +28,23 @@ TEST(CliRun, QuickMainJobWritesACompleteReport) {
     ASSERT_TRUE(fs::exists(dir / "index.html"));
     std::ifstream in(dir / "metrics.json");
     const nlohmann::json m = nlohmann::json::parse(in); // throws (fails the test) if it does not parse
+    // How to make it again: the job's command line, then every engine run's.
+    ASSERT_TRUE(m.contains("reproduce"));
+    const auto& cmds = m["reproduce"]["commands"];
+    ASSERT_GE(cmds.size(), 6u) << m["reproduce"].dump();
+    EXPECT_EQ(cmds[0].get<std::string>(), "granshock run -o " + dir.string() + " -j 2 --quick");
+    for (std::size_t i = 1; i < cmds.size(); ++i)
+        EXPECT_EQ(cmds[i].get<std::string>().rfind("granshock ", 0), 0u) << cmds[i];
+    {   // The quick MD runs average 6 cycles: too few to test stationarity, which the verdict says; the series are drawn.
+        std::ifstream pf(dir / "index.html");
+        const std::string page((std::istreambuf_iterator<char>(pf)), std::istreambuf_iterator<char>());
+        const std::size_t end = page.find("</section>", page.find("<section id=\"verdict\">"));
+        EXPECT_NE(page.substr(0, end).find("not shown to be stationary"), std::string::npos);
+        EXPECT_NE(page.find("<h2 id=\"series\">Series</h2>"), std::string::npos);
+        EXPECT_NE(page.find("<h2 id=\"reproduce\">Reproduce</h2>"), std::string::npos);
+        EXPECT_TRUE(fs::exists(dir / "figures" / "series_0.png"));
+        EXPECT_TRUE(fs::exists(dir / "figures" / "series_1.png"));
+    }
     ASSERT_TRUE(m.contains("inputs"));
     EXPECT_EQ(m["inputs"].size(), 5u); // MD and continuum frictionless; MD and two continuum models frictional
     ASSERT_TRUE(m.contains("comparisons"));

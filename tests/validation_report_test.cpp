@@ -472,3 +472,30 @@ TEST(ValidationReport, SeriesAndStationarityOfMdInputs) {
     EXPECT_EQ(cpage.find("stationary"), std::string::npos);
     EXPECT_EQ(cpage.find("No series in this file"), std::string::npos);
 }
+
+// The "Reproduce" block: version, date, host and the command lines, quoted so that a shell reads them back.
+TEST(ValidationReport, ReproduceBlockHoldsTheCommandLines) {
+    EXPECT_EQ(shell_command_line({"granshock", "compare", "a.h5", "--label", "MD, it's", "--report", "r dir", ""}),
+              "granshock compare a.h5 --label 'MD, it'\\''s' --report 'r dir' ''");
+    const fs::path dir = fresh_dir("reproduce");
+    const auto in = make_inputs(dir);
+    const auto r = granshock::testing::run_granshock(fmt::format("compare {} {} --label 'MD, x' --label 'co x' --report {}",
+                                                                 in[0].path, in[1].path, (dir / "r").string()));
+    ASSERT_EQ(r.code, 0) << r.out;
+    const nlohmann::json m = nlohmann::json::parse(slurp(dir / "r" / "metrics.json"));
+    const std::string cmd = fmt::format("granshock compare {} {} --label 'MD, x' --label 'co x' --report {}", in[0].path,
+                                        in[1].path, (dir / "r").string());
+    ASSERT_EQ(m["reproduce"]["commands"], nlohmann::json::array({cmd}));
+    EXPECT_EQ(m["reproduce"]["granshock_version"], m["granshock_version"]);
+    const std::string date = m["reproduce"]["date"];
+    EXPECT_EQ(date.size(), 20u) << date; // 2026-01-02T03:04:05Z
+    EXPECT_EQ(date.back(), 'Z');
+    EXPECT_FALSE(m["reproduce"]["host"].get<std::string>().empty());
+    const std::string page = slurp(dir / "r" / "index.html");
+    const std::size_t at = page.find("<h2 id=\"reproduce\">Reproduce</h2>");
+    ASSERT_NE(at, std::string::npos);
+    EXPECT_NE(page.find("href=\"#reproduce\""), std::string::npos);
+    EXPECT_NE(page.find("granshock compare " + in[0].path, at), std::string::npos);
+    EXPECT_NE(page.find("--label &#x27;MD, x&#x27;", at), std::string::npos);
+    EXPECT_NE(page.find(date, at), std::string::npos);
+}

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -168,7 +169,36 @@ std::string read_text(const fs::path& p) {
     return s.str();
 }
 
+// When and where the report was made, and how (its "Reproduce" block).
+json reproduce_json(const ReportOptions& opt) {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown");
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char date[32];
+    std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    return json{{"granshock_version", GRANSHOCK_VERSION}, {"date", date}, {"host", host}, {"commands", opt.commands}};
+}
+
 } // namespace
+
+std::string shell_command_line(const std::vector<std::string>& words) {
+    std::string out;
+    for (const auto& w : words) {
+        if (!out.empty()) out += ' ';
+        const bool plain = !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                             "0123456789_-+=./,:@%") == std::string::npos;
+        if (plain) {
+            out += w;
+            continue;
+        }
+        out += '\'';
+        for (const char c : w) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+        out += '\'';
+    }
+    return out;
+}
 
 // The script beside an installed binary: <prefix>/bin/granshock finds <prefix>/share/granshock/report/.
 std::string installed_report_script() {
@@ -326,6 +356,7 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
     if (!(opt.mask_nu_md >= 0) || !(opt.mask_nu_continuum >= 0))
         throw InputError(fmt::format("report: plot masks must be volume fractions >= 0 (md {:g}, continuum {:g})",
                                      opt.mask_nu_md, opt.mask_nu_continuum));
+    doc["reproduce"] = reproduce_json(opt);
     doc["plot_masks"] = json{{"md_nu_min", opt.mask_nu_md}, {"continuum_nu_min", opt.mask_nu_continuum}};
     if (!opt.benchmark.is_null()) {
         if (!opt.benchmark.is_array()) throw InputError("report: the benchmark data must be an array of points");

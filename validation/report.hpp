@@ -39,7 +39,14 @@ struct ReportOptions {
     // Where T, Theta and w are drawn (volume fraction at least this); below, an MD bin holds too few grain
     // samples, a continuum cell is near-vacuum. Stored in metrics.json as plot_masks and named in captions.
     double mask_nu_md = 0.01, mask_nu_continuum = 1e-3;
+    // The command lines that made the inputs and the report, for the page's "Reproduce" block (with the
+    // version, the date and the host); empty: the block says they were not recorded.
+    std::vector<std::string> commands;
 };
+
+// One command line from its words, each quoted for a POSIX shell where it needs it (so that it can be
+// pasted back as it is).
+std::string shell_command_line(const std::vector<std::string>& words);
 
 struct ReportResult {
     std::string index_html, metrics_json;

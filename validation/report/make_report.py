@@ -969,6 +969,17 @@ def main(outdir):
         page.table(["setting"] + [i["label"] for i in inputs], [[k] + [i["stats_text"].get(k, "—") for i in inputs] for k in tkeys],
                    cls="")
 
+    # ---- how to make this page again
+    rep = M.get("reproduce") or {}
+    page.h(2, "Reproduce", "reproduce")
+    page.p(f"Made by granshock {rep.get('granshock_version', M.get('granshock_version', '?'))} on "
+           f"{rep.get('host', '?')} at {rep.get('date', '?')} (UTC).", "note")
+    cmds = rep.get("commands") or []
+    if cmds:
+        page.raw('<pre class="reproduce">' + esc("\n".join(cmds)) + "</pre>")
+    else:
+        page.p("The command lines were not recorded.", "note")
+
     # ---- definitions
     page.h(2, "Definitions", "definitions")
     page.raw("<dl>" + "".join(f"<dt><code>{esc(k)}</code></dt><dd>{esc(v)}</dd>" for k, v in M["definitions"].items()) + "</dl>")

@@ -409,3 +409,134 @@ TEST(ProfileIO, ADamagedFileIsAnInputErrorNamingTheObject) {
     });
     EXPECT_NO_THROW(read_profile(nan_err));
 }
+
+// The CF-style description (docs/manual.md, "Profile files"): the conventions and reduced units at the
+// root, the z and fine-phase bin edges as /z_bounds and /phase_fine_bounds named by the scales' bounds
+// attribute, every field with a standard error naming it in ancillary_variables, units in the grammar.
+TEST(ProfileIO, FilesDescribeTheirBinsErrorsAndUnits) {
+    const Profile p = sample_profile(true, true);
+    const std::string path = temp_path("cf.h5");
+    write_profile(p, path, false);
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_EQ(attr_string(f, ".", "Conventions"), "granshock-profile-1");
+    EXPECT_NE(attr_string(f, ".", "reduced_units").find("tau: sqrt(sigma/g)"), std::string::npos);
+    EXPECT_EQ(attr_string(f, "z", "bounds"), "z_bounds");
+    EXPECT_EQ(attr_string(f, "phase_fine", "bounds"), "phase_fine_bounds");
+    EXPECT_LE(H5Aexists_by_name(f, "phase", "bounds", H5P_DEFAULT), 0) << "the phases are instants, not bins";
+    EXPECT_LE(H5Lexists(f, "phase_bounds", H5P_DEFAULT), 0);
+    auto read = [&](const char* name, std::vector<hsize_t>& dims) {
+        hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+        hid_t sp = H5Dget_space(ds);
+        dims.assign(static_cast<std::size_t>(H5Sget_simple_extent_ndims(sp)), 0);
+        H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+        std::vector<double> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+        H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+        H5Sclose(sp);
+        H5Dclose(ds);
+        return v;
+    };
+    std::vector<hsize_t> dims;
+    const std::vector<double> zb = read("z_bounds", dims);
+    ASSERT_EQ(dims, (std::vector<hsize_t>{p.Z(), 2}));
+    const double dz = load_scene("shock-frictional").sampling.bin_width;
+    for (std::size_t i = 0; i < p.Z(); ++i) { // the bins the engines sample: [i dz, (i + 1) dz), exactly
+        EXPECT_EQ(zb[2 * i], static_cast<double>(i) * dz) << i;
+        EXPECT_EQ(zb[2 * i + 1], static_cast<double>(i + 1) * dz) << i;
+    }
+    const std::vector<double> fb = read("phase_fine_bounds", dims);
+    const std::size_t F = p.phase_fine.size();
+    ASSERT_EQ(dims, (std::vector<hsize_t>{F, 2}));
+    EXPECT_EQ(fb.front(), 0.0);
+    EXPECT_EQ(fb.back(), 1.0);
+    for (std::size_t k = 0; k < F; ++k) EXPECT_EQ(fb[2 * k], static_cast<double>(k) / static_cast<double>(F)) << k;
+    for (const char* d : {"nu", "T", "w", "Theta", "plate_pressure", "z_cm"})
+        EXPECT_EQ(attr_string(f, d, "ancillary_variables"), std::string(d) + "_err") << d;
+    for (const char* d : {"nu_err", "kinetic_energy", "rotational_energy", "phase", "z"})
+        EXPECT_LE(H5Aexists_by_name(f, d, "ancillary_variables", H5P_DEFAULT), 0) << d;
+    EXPECT_EQ(attr_string(f, "T", "units"), "sigma^2 tau^-2");
+    EXPECT_EQ(attr_string(f, "w", "units"), "sigma tau^-1");
+    EXPECT_EQ(attr_string(f, "plate_pressure", "units"), "m sigma^-1 tau^-2");
+    EXPECT_EQ(attr_string(f, "kinetic_energy", "units"), "m tau^-2");
+    EXPECT_EQ(attr_string(f, "z_bounds", "units"), "sigma");
+    EXPECT_EQ(attr_string(f, "series/z_cm", "units"), "sigma");
+    H5Fclose(f);
+}
+
+// The per-cycle series come with the engines' older unit spellings: written in the grammar, and a spelling
+// the table does not know is a failure of ours, not a file with a unit no reader can parse.
+TEST(ProfileIO, SeriesUnitsAreWrittenInTheGrammar) {
+    Profile p = sample_profile(true, false);
+    p.series["z_cm"].units = "m g sigma";
+    const std::string path = temp_path("series-units.h5");
+    write_profile(p, path, false);
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_EQ(attr_string(f, "series/z_cm", "units"), "m sigma^2 tau^-2");
+    H5Fclose(f);
+    p.series["z_cm"].units = "furlong";
+    const std::string bad = temp_path("series-bad-units.h5");
+    EXPECT_THROW(write_profile(p, bad, false), std::runtime_error);
+    EXPECT_FALSE(fs::exists(bad));
+}
+
+// Files of older granshocks have no bounds, ancillary_variables or conventions: they read as before. New
+// bounds are checked against their scale: shape, each bin around its centre, bins in order.
+TEST(ProfileIO, BinBoundsAreOptionalButChecked) {
+    const Profile good = sample_profile(true, false);
+    const hsize_t Z = good.Z(), F = good.phase_fine.size();
+    const std::string old = damaged_profile("older.h5", [](hid_t f) {
+        H5Ldelete(f, "z_bounds", H5P_DEFAULT);
+        H5Ldelete(f, "phase_fine_bounds", H5P_DEFAULT);
+        H5Adelete_by_name(f, "z", "bounds", H5P_DEFAULT);
+        H5Adelete_by_name(f, "phase_fine", "bounds", H5P_DEFAULT);
+        H5Adelete_by_name(f, "nu", "ancillary_variables", H5P_DEFAULT);
+        H5Adelete(f, "Conventions");
+        H5Adelete(f, "reduced_units");
+    });
+    const Profile q = read_profile(old);
+    EXPECT_EQ(q.z, good.z);
+    EXPECT_EQ(q.nu.v, good.nu.v);
+    auto edges = [](const std::vector<double>& c, double h) {
+        std::vector<double> b;
+        for (std::size_t i = 0; i < c.size(); ++i) {
+            b.push_back(c[i] - h / 2);
+            b.push_back(c[i] + h / 2);
+        }
+        return b;
+    };
+    const double dz = good.z[1] - good.z[0];
+    expect_input_error(damaged_profile("zb-shape.h5", [&](hid_t f) {
+                           replace_dataset(f, "z_bounds", edges(good.z, dz), {2, Z});
+                       }),
+                       {"/z_bounds", "not [z=", ", 2]"});
+    expect_input_error(damaged_profile("zb-centre.h5", [&](hid_t f) {
+                           std::vector<double> b = edges(good.z, dz);
+                           b[2 * 5] += dz; // bin 5 starts above its centre
+                           b[2 * 5 + 1] += dz;
+                           replace_dataset(f, "z_bounds", b, {Z, 2});
+                       }),
+                       {"/z_bounds[5]", "not a bin around /z[5]"});
+    expect_input_error(damaged_profile("zb-overlap.h5", [&](hid_t f) {
+                           std::vector<double> b = edges(good.z, dz);
+                           b[2 * 3] -= 0.75 * dz; // bin 3 reaches into bin 2
+                           replace_dataset(f, "z_bounds", b, {Z, 2});
+                       }),
+                       {"/z_bounds[3]", "bins overlap or are out of order"});
+    expect_input_error(damaged_profile("fb-range.h5", [&](hid_t f) {
+                           std::vector<double> b = edges(good.phase_fine, 1.0 / static_cast<double>(F));
+                           b[0] = -0.01;
+                           replace_dataset(f, "phase_fine_bounds", b, {F, 2});
+                       }),
+                       {"/phase_fine_bounds[0]", "inside [0, 1]"});
+    expect_input_error(damaged_profile("conventions-number.h5", [](hid_t f) {
+                           H5Adelete(f, "Conventions");
+                           hid_t sp = H5Screate(H5S_SCALAR);
+                           hid_t a = H5Acreate2(f, "Conventions", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+                           const double v = 1.10;
+                           H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+                           H5Aclose(a);
+                           H5Sclose(sp);
+                       }),
+                       {"Conventions", "not a string"});
+}

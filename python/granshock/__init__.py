@@ -12,7 +12,8 @@ are needed (no netCDF engine): the file is read with h5py and the Dataset is bui
 Conventions of the Dataset that open_profile returns (see python/README.md):
 
 - dimensions ``phase``, ``z`` and, for the plate-pressure series, ``phase_fine``; ``bnds`` (size 2) for
-  the z bin bounds ``z_bounds`` (CF: ``z.attrs["bounds"] == "z_bounds"``);
+  the bin bounds ``z_bounds`` and ``phase_fine_bounds`` (CF: ``z.attrs["bounds"] == "z_bounds"``), read
+  from the file; a file of an older granshock has none and ``z_bounds`` is computed from the centres;
 - every dataset of the file is a data variable with its ``units`` and ``long_name``; a field ``X`` that
   has a standard error ``X_err`` carries ``ancillary_variables = "X_err"`` (CF);
 - empty MD bins: in an MD profile, where the centre count ``nu`` is 0 no grain was seen and the file
@@ -21,7 +22,7 @@ Conventions of the Dataset that open_profile returns (see python/README.md):
   (nu_vol can be above zero in a bin with no centre: a sphere reaches into it). Continuum profiles are
   not masked;
 - Dataset attributes: the root attributes (``engine``, ``scene``, ``scene_source``,
-  ``granshock_version``) as they are, and every attribute of ``/stats`` flattened with the prefix
+  ``granshock_version`` and, in newer files, ``Conventions`` and ``reduced_units``) as they are, and every attribute of ``/stats`` flattened with the prefix
   ``stats_`` (``ds.attrs["stats_wall_seconds"]``; flat, so that ``ds.to_netcdf`` can write them).
   ``stats(ds)`` gives them back as a dict without the prefix.
 
@@ -45,6 +46,11 @@ __version__ = "0.1.0"
 # The dimension scales of a profile file, in the order they are looked for.
 _SCALES = ("phase", "z", "phase_fine")
 _ROOT_ATTRS = ("engine", "scene", "scene_source", "granshock_version")
+# Root attributes of newer files (docs/manual.md): kept when present, absent from older files.
+_OPTIONAL_ROOT_ATTRS = ("Conventions", "reduced_units")
+# The scales whose bins have edges, and the dataset that holds them ([n, 2], CF bounds); /phase has none
+# (its phases are instants). Older files have no bounds: z's are then computed from the centres.
+_BOUNDS = {"z": "z_bounds", "phase_fine": "phase_fine_bounds"}
 _ENGINES = ("md", "continuum")
 # Fields that are means over the grains whose centres are in a bin: undefined where there are none.
 _MASKED = ("T", "w", "Theta")
@@ -145,7 +151,7 @@ def open_profile(path, mask_empty=True) -> xr.Dataset:
 
         data = {}
         for name, obj in f.items():
-            if name in _SCALES or name == "stats":
+            if name in _SCALES or name in _BOUNDS.values() or name == "stats":
                 continue
             if not isinstance(obj, h5py.Dataset):
                 continue  # not part of the layout; ignored
@@ -156,7 +162,15 @@ def open_profile(path, mask_empty=True) -> xr.Dataset:
             dims = _dims_of(name, obj, sizes)
             data[name] = xr.Variable(dims, np.asarray(values, dtype=float), attrs=_var_attrs(obj))
 
-        attrs = {a: _attr(f.attrs[a]) for a in _ROOT_ATTRS}
+        attrs = {a: _attr(f.attrs[a]) for a in _ROOT_ATTRS + _OPTIONAL_ROOT_ATTRS if a in f.attrs}
+        bounds = {}
+        for scale, bname in _BOUNDS.items():
+            if bname not in f or scale not in sizes:
+                continue
+            b = f[bname]
+            if not isinstance(b, h5py.Dataset) or b.shape != (sizes[scale], 2):
+                raise ProfileError(f"{path}: damaged profile file (/{bname} is not [{scale}={sizes[scale]}, 2])")
+            bounds[scale] = xr.Variable((scale, "bnds"), b[()].astype(float), attrs=_var_attrs(b))
         if "stats" in f:
             for k, v in f["stats"].attrs.items():
                 attrs[STATS_PREFIX + k] = _attr(v)
@@ -165,12 +179,13 @@ def open_profile(path, mask_empty=True) -> xr.Dataset:
         if name + "_err" in data:
             var.attrs["ancillary_variables"] = name + "_err"
 
-    if "z" in coords:
-        coords["z"].attrs["bounds"] = "z_bounds"
-        zb = coords["z"].attrs
-        data["z_bounds"] = xr.Variable(
+    if "z" in coords and "z" not in bounds:  # an older file: the edges halfway between centres
+        bounds["z"] = xr.Variable(
             ("z", "bnds"), _z_bounds(coords["z"].values),
-            attrs={"units": zb.get("units", ""), "long_name": "bounds of the z bins"})
+            attrs={"units": coords["z"].attrs.get("units", ""), "long_name": "bounds of the z bins"})
+    for scale, b in bounds.items():
+        coords[scale].attrs["bounds"] = _BOUNDS[scale]
+        data[_BOUNDS[scale]] = b
 
     if mask_empty and engine == "md" and "nu" in data:
         empty = data["nu"].values == 0

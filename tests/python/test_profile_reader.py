@@ -5,8 +5,6 @@ The binary is $GRANSHOCK_BINARY (default build/cli/granshock under the repositor
 only if it does not exist."""
 import json
 import math
-import os
-import subprocess
 from pathlib import Path
 
 import h5py
@@ -16,31 +14,9 @@ import xarray as xr
 
 import granshock
 
-REPO = Path(__file__).resolve().parents[2]
-BINARY = Path(os.environ.get("GRANSHOCK_BINARY", REPO / "build" / "cli" / "granshock"))
-SMALL = ["--set", "sampling.phases=10", "--set", "sampling.bin_width=1.0",
-         "--set", "sampling.transient_cycles=2", "--set", "sampling.cycles=3"]
+from conftest import run  # the profiles themselves: the session fixture `files` of conftest.py
+
 FIELDS = ("nu", "T", "w")
-
-
-def run(*args):
-    if not BINARY.is_file():
-        pytest.skip(f"granshock binary not found: {BINARY} (set GRANSHOCK_BINARY)")
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMPI_MCA_rmaps_base_oversubscribe="1")
-    r = subprocess.run([str(BINARY), *map(str, args)], env=env, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, f"{args}: exit {r.returncode}\n{r.stderr[-3000:]}"
-    return r
-
-
-@pytest.fixture(scope="session")
-def files(tmp_path_factory):
-    d = tmp_path_factory.mktemp("profiles")
-    out = {"md": d / "md.h5", "continuum": d / "continuum.h5", "md_frictional": d / "md_frictional.h5"}
-    run("md", "shock-frictionless", "-q", "-o", out["md"], *SMALL, "--set", "md.blocks=3")
-    run("continuum", "shock-frictionless", "-q", "-o", out["continuum"], *SMALL, "--set", "continuum.cells=100")
-    run("md", "shock-frictional", "-q", "-o", out["md_frictional"], *SMALL, "--set", "md.blocks=3")
-    return out
 
 
 @pytest.fixture(scope="session")
@@ -78,7 +54,7 @@ def test_md_variables_units_and_ancillary(md, cont):
         assert md[f + "_err"].attrs["units"] == md[f].attrs["units"]
         assert "ancillary_variables" not in md[f + "_err"].attrs
     assert md["nu"].attrs["units"] == "1" and md["nu"].attrs["long_name"] == "volume fraction"
-    assert md["T"].attrs["units"] == "g sigma"
+    assert md["T"].attrs["units"] == "sigma^2 tau^-2"
     for name, v in list(md.data_vars.items()) + list(cont.data_vars.items()):
         assert "units" in v.attrs and "long_name" in v.attrs, name
     assert not any(k.endswith("_err") for k in cont.data_vars)
@@ -93,6 +69,34 @@ def test_z_bounds(md, cont):
         np.testing.assert_allclose(b.values[:, 0], ds["z"].values - 0.5)
         np.testing.assert_allclose(b.values[:, 1], ds["z"].values + 0.5)
         assert b.attrs["units"] == "sigma"
+        f = ds["phase_fine_bounds"]
+        assert ds["phase_fine"].attrs["bounds"] == "phase_fine_bounds" and f.dims == ("phase_fine", "bnds")
+        assert f.values[0, 0] == 0.0 and f.values[-1, 1] == 1.0
+        assert "bounds" not in ds["phase"].attrs  # the phases are instants, not bins
+    assert md.attrs["Conventions"] == "granshock-profile-1" and "tau" in md.attrs["reduced_units"]
+
+
+def test_z_bounds_come_from_the_file(files, md, tmp_path):
+    with h5py.File(files["md"], "r") as f:
+        np.testing.assert_array_equal(md["z_bounds"].values, f["z_bounds"][()])
+    # An older file, without bounds or conventions: z_bounds computed from the centres, the same edges.
+    old = tmp_path / "older.h5"
+    old.write_bytes(Path(files["md"]).read_bytes())
+    with h5py.File(old, "r+") as f:
+        del f["z_bounds"], f["phase_fine_bounds"]
+        del f.attrs["Conventions"], f.attrs["reduced_units"]
+    ds = granshock.open_profile(old)
+    assert "phase_fine_bounds" not in ds and "Conventions" not in ds.attrs
+    np.testing.assert_allclose(ds["z_bounds"].values, md["z_bounds"].values, rtol=0, atol=1e-12)
+    # Bounds of the wrong shape are a damaged file.
+    bad = tmp_path / "bad.h5"
+    bad.write_bytes(Path(files["md"]).read_bytes())
+    with h5py.File(bad, "r+") as f:
+        zb = f["z_bounds"][()]
+        del f["z_bounds"]
+        f["z_bounds"] = zb.T
+    with pytest.raises(granshock.ProfileError, match="z_bounds"):
+        granshock.open_profile(bad)
 
 
 def test_root_and_stats_attrs(md, cont, files):

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <functional>
 #include <map>
-#include <stdexcept>
 #include <vector>
 
 #include <fmt/format.h>
@@ -25,7 +24,7 @@ struct Meta { const char* units; const char* long_name; };
 
 // The file's units are products of the reduced-unit symbols of kReducedUnits with integer exponents,
 // "sigma^2 tau^-2", so that a unit library parses them once the three symbols are defined (docs/manual.md,
-// "Units"; docs/physics.md §1 states the reduced units themselves).
+// "Conventions and units"; docs/physics.md §1 states the reduced units themselves).
 constexpr const char* kConventions = "granshock-profile-1";
 constexpr const char* kReducedUnits =
     "sigma: grain diameter (length); m: grain mass (mass); tau: sqrt(sigma/g), the time unit, with g the "
@@ -37,17 +36,15 @@ constexpr const char* kPressure = "m sigma^-1 tau^-2";      // m g / sigma^2, fo
 constexpr const char* kEnergyPerArea = "m tau^-2";          // m g / sigma
 
 // The per-cycle series name their units in the engines' older spelling ("m g sigma"): written in the
-// file's grammar. A spelling not in the table is a failure of ours (a new quantity's unit to add here).
+// file's grammar. Any other spelling is written as given: a run's output is never lost to a unit string,
+// and tests/python/test_profile_units.py fails on a unit outside the grammar (a new quantity's unit to
+// add here).
 std::string file_units(const std::string& u) {
     static const std::map<std::string, std::string> older = {
         {"g sigma", kTemperature}, {"sqrt(g sigma)", kSpeed}, {"m g / sigma^2", kPressure},
         {"m g / sigma", kEnergyPerArea}, {"m sqrt(g sigma)", "m sigma tau^-1"}, {"m g sigma", "m sigma^2 tau^-2"}};
     const auto it = older.find(u);
-    if (it != older.end()) return it->second;
-    for (const auto& [from, to] : older)
-        if (to == u) return u;
-    if (u == "1" || u == kLength) return u;
-    throw std::runtime_error(fmt::format("profile: unit \"{}\" has no spelling in the file's unit grammar", u));
+    return it != older.end() ? it->second : u;
 }
 
 // CF bounds [n, 2] of bins whose centres are c. The engines' grids are uniform, centre k halfway between

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
-#include <map>
 #include <vector>
 
 #include <fmt/format.h>
@@ -34,18 +33,6 @@ constexpr const char* kSpeed = "sigma tau^-1";              // sqrt(g sigma)
 constexpr const char* kTemperature = "sigma^2 tau^-2";      // g sigma, energy per unit mass
 constexpr const char* kPressure = "m sigma^-1 tau^-2";      // m g / sigma^2, force per area
 constexpr const char* kEnergyPerArea = "m tau^-2";          // m g / sigma
-
-// The per-cycle series name their units in the engines' older spelling ("m g sigma"): written in the
-// file's grammar. Any other spelling is written as given: a run's output is never lost to a unit string,
-// and tests/python/test_profile_units.py fails on a unit outside the grammar (a new quantity's unit to
-// add here).
-std::string file_units(const std::string& u) {
-    static const std::map<std::string, std::string> older = {
-        {"g sigma", kTemperature}, {"sqrt(g sigma)", kSpeed}, {"m g / sigma^2", kPressure},
-        {"m g / sigma", kEnergyPerArea}, {"m sqrt(g sigma)", "m sigma tau^-1"}, {"m g sigma", "m sigma^2 tau^-2"}};
-    const auto it = older.find(u);
-    return it != older.end() ? it->second : u;
-}
 
 // CF bounds [n, 2] of bins whose centres are c. The engines' grids are uniform, centre k halfway between
 // edge(k) and edge(k + 1) (z: multiples of the bin width; fine phases: k/F): those edges are written as the
@@ -93,7 +80,7 @@ void write_series(const Profile& p, hid_t file) {
     for (const auto& [name, cs] : p.series) {
         if (name == "cycle" || cs.v.P != K || cs.v.Z != C || cs.v.v.size() != K * C)
             throw std::runtime_error(fmt::format("profile series {} has shape {}x{}, expected {}x{}", name, cs.v.P, cs.v.Z, K, C));
-        Handle ds = put_dataset(g.get(), name, cs.v.v, {K, C}, file_units(cs.units), cs.long_name);
+        Handle ds = put_dataset(g.get(), name, cs.v.v, {K, C}, cs.units, cs.long_name);
         check(H5DSattach_scale(ds.get(), cycle.get(), 1), "attach cycle to series/" + name);
     }
 }

@@ -30,7 +30,7 @@ DIAGNOSTICS = [
     ("front_speed_lab", "front speed, lab frame (sqrt(g sigma))"),
     ("front_speed_plate", "front speed, plate frame (sqrt(g sigma))"),
     ("mach", "Mach number"),
-    ("peak_T", "peak T (m g sigma)"),
+    ("peak_T", "peak T (g sigma)"),
     ("plate_pressure_peak", "plate-pressure peak (m g / sigma^2)"),
     ("collisions_per_grain_per_cycle_gg", "grain-grain collisions per grain per cycle"),
     ("collisions_per_grain_per_cycle_gp", "grain-plate collisions per grain per cycle"),

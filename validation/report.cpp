@@ -228,7 +228,11 @@ std::string report_script_path(const ReportOptions& opt) {
     return path;
 }
 
-json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions& opt) {
+namespace {
+
+// Every input read, its scene parsed, its role, friction group and label settled (given or derived),
+// and its shock diagnostics computed. Labels must be unique.
+std::vector<Loaded> load_inputs(const std::vector<ReportInput>& inputs, const ReportOptions& opt) {
     if (inputs.empty()) throw InputError("report: no input files");
     std::vector<Loaded> in;
     for (const auto& x : inputs) {
@@ -247,14 +251,12 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         l.diag = shock::diagnose(l.profile, opt.diagnostics);
         in.push_back(std::move(l));
     }
+    return in;
+}
 
-    json doc;
-    doc["format"] = "granshock-report-metrics";
-    doc["format_version"] = 1;
-    doc["granshock_version"] = GRANSHOCK_VERSION;
-    doc["title"] = opt.title;
-    const auto& d0 = in.front().diag;
-    doc["definitions"] = json{
+// How every metric on the page is defined (the page shows these where it shows the numbers).
+json metric_definitions(const ReportOptions& opt, const shock::ShockDiagnostics& d0) {
+    return json{
         {"impact_phase", fmt::format("first upward crossing of {:g} x the cycle maximum of the plate pressure after the "
                                      "flight (the longest circular run of fine phases below {:g} x the maximum), "
                                      "interpolated linearly between fine phases",
@@ -281,7 +283,10 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         {"plot_masks", "T, Theta and w are drawn only in MD bins with nu >= md_nu_min and continuum cells with nu >= "
                        "continuum_nu_min"},
     };
+}
 
+// One entry per input: where it came from, its scene, its grids, its stats and its diagnostics.
+json input_entries(const std::vector<Loaded>& in) {
     json ins = json::array();
     for (const auto& l : in) {
         const Profile& p = l.profile;
@@ -313,16 +318,13 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
         j["diagnostics"] = diagnostics_json(l.diag, p);
         ins.push_back(j);
     }
-    doc["inputs"] = ins;
+    return ins;
+}
 
-    // Friction groups in the order they first appear.
-    std::vector<std::string> groups;
-    for (const auto& l : in)
-        if (std::find(groups.begin(), groups.end(), l.in.friction_group) == groups.end()) groups.push_back(l.in.friction_group);
-    doc["groups"] = groups;
-
-    json comps = json::array();
-    json warnings = json::array();
+// The comparisons the page shows: the continuum against the MD within each friction group, and each
+// engine's later friction group against the earlier one. A pair that cannot be compared is a warning.
+void comparisons(const std::vector<Loaded>& in, const std::vector<std::string>& groups, const ReportOptions& opt,
+                 json& comps, json& warnings) {
     CompareOptions copt;
     copt.diagnostics = opt.diagnostics;
     auto run = [&](std::size_t ia, std::size_t ib, SceneMatch m, const std::string& kind, const std::string& group) {
@@ -350,6 +352,29 @@ json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions&
                         if (in[ib].in.role == role && in[ia].in.role == role && in[ib].in.friction_group == groups[gi] &&
                             in[ia].in.friction_group == groups[gj])
                             run(ia, ib, SceneMatch::except_collisions, "friction", role);
+}
+
+} // namespace
+
+json report_metrics(const std::vector<ReportInput>& inputs, const ReportOptions& opt) {
+    const std::vector<Loaded> in = load_inputs(inputs, opt);
+
+    json doc;
+    doc["format"] = "granshock-report-metrics";
+    doc["format_version"] = 1;
+    doc["granshock_version"] = GRANSHOCK_VERSION;
+    doc["title"] = opt.title;
+    doc["definitions"] = metric_definitions(opt, in.front().diag);
+    doc["inputs"] = input_entries(in);
+
+    // Friction groups in the order they first appear.
+    std::vector<std::string> groups;
+    for (const auto& l : in)
+        if (std::find(groups.begin(), groups.end(), l.in.friction_group) == groups.end()) groups.push_back(l.in.friction_group);
+    doc["groups"] = groups;
+
+    json comps = json::array(), warnings = json::array();
+    comparisons(in, groups, opt, comps, warnings);
     doc["comparisons"] = comps;
     doc["warnings"] = warnings;
     doc["profile_phases"] = nums(opt.profile_phases.empty() ? default_phases(in) : opt.profile_phases);

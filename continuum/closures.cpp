@@ -298,11 +298,16 @@ double dg0_dnu(double nu) {
     return g0_exponent * g * g * q / nu;
 }
 
-std::unique_ptr<Closure> make_closure(const Scene& scene) {
-    TransportSet set = closure_sets().at(scene.continuum.closure)();
+ClosureChoice closure_choice(const Scene& scene) {
+    const ContinuumSettings& c = scene.continuum;
+    return {c.closure, c.restitution, c.friction, scene.grain_grain, scene.grain_wall};
+}
+
+std::unique_ptr<Closure> make_closure(const ClosureChoice& choice) {
+    TransportSet set = closure_sets().at(choice.closure)();
     if (set.model == TransportModel::garzo_dufty)
-        return std::make_unique<GarzoDuftyClosure>(std::move(set), make_cooling_model(scene));
-    return std::make_unique<JenkinsRichmanClosure>(std::move(set), make_cooling_model(scene));
+        return std::make_unique<GarzoDuftyClosure>(std::move(set), make_cooling_model(choice));
+    return std::make_unique<JenkinsRichmanClosure>(std::move(set), make_cooling_model(choice));
 }
 
 std::vector<std::string> closure_set_names() { return closure_sets().names(); }

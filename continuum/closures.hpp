@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "physics/collision_params.hpp"
 #include "physics/radial_distribution.hpp"
 
 namespace granshock {
@@ -72,8 +73,17 @@ public:
     virtual double wall_absorption(double n_w, double T_w) const = 0;
 };
 
-// Build the closure the scene asks for (throws std::invalid_argument on an unknown name).
-std::unique_ptr<Closure> make_closure(const Scene& scene);
+// What a closure is built from: the three model names and the two kinds of contact. The closures need no
+// more of a scene than this.
+struct ClosureChoice {
+    std::string closure, restitution, friction; // registered names (continuum.closure, .restitution, .friction)
+    CollisionParams grain_grain, grain_wall;
+};
+ClosureChoice closure_choice(const Scene& scene);
+
+// Build the chosen closure (throws std::invalid_argument on an unknown name or bad collision parameters).
+std::unique_ptr<Closure> make_closure(const ClosureChoice& choice);
+inline std::unique_ptr<Closure> make_closure(const Scene& scene) { return make_closure(closure_choice(scene)); }
 
 // Names registered for each scene key, for validation and --help.
 std::vector<std::string> closure_set_names();   // "bougie", "enskog", "garzo-dufty"

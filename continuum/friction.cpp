@@ -287,12 +287,12 @@ protected:
 
 class EffectiveRestitution : public CoolingModel {
 public:
-    EffectiveRestitution(const Scene& s, std::unique_ptr<RestitutionLaw> gg,
+    EffectiveRestitution(const ClosureChoice& c, std::unique_ptr<RestitutionLaw> gg,
                          std::unique_ptr<RestitutionLaw> gw)
         : gg_(std::move(gg)), gw_(std::move(gw)) {
         const auto t0 = Clock::now();
-        loss_ = std::make_unique<BalanceLoss>(s.grain_grain, *gg_, false);
-        wall_ = std::make_unique<BalanceLoss>(s.grain_wall, *gw_, true);
+        loss_ = std::make_unique<BalanceLoss>(c.grain_grain, *gg_, false);
+        wall_ = std::make_unique<BalanceLoss>(c.grain_wall, *gw_, true);
         build_ms_ = ms_since(t0);
     }
     std::string restitution_name() const override { return gg_->name(); }
@@ -316,8 +316,8 @@ public:
     static constexpr double x_max = 0.99;
     static constexpr int x_nodes = 64;
 
-    TwoTemperature(const Scene& s, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
-        : EffectiveRestitution(s, std::move(gg), std::move(gw)), p_(s.grain_grain) {
+    TwoTemperature(const ClosureChoice& c, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
+        : EffectiveRestitution(c, std::move(gg), std::move(gw)), p_(c.grain_grain) {
         const auto t0 = Clock::now();
         Tc_ = gg_->constant_above();
         const double hx = x_max / (x_nodes - 1);
@@ -411,20 +411,20 @@ private:
 };
 
 using FrictionFactory = std::function<std::unique_ptr<CoolingModel>(
-    const Scene&, std::unique_ptr<RestitutionLaw>, std::unique_ptr<RestitutionLaw>)>;
+    const ClosureChoice&, std::unique_ptr<RestitutionLaw>, std::unique_ptr<RestitutionLaw>)>;
 
 const NamedRegistry<FrictionFactory>& friction_models() {
     static const NamedRegistry<FrictionFactory> r("continuum.friction", "friction model", {
         {"none",
-         [](const Scene&, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
+         [](const ClosureChoice&, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
              -> std::unique_ptr<CoolingModel> { return std::make_unique<NoFriction>(std::move(gg), std::move(gw)); }},
         {"effective-restitution",
-         [](const Scene& s, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
+         [](const ClosureChoice& s, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
              -> std::unique_ptr<CoolingModel> {
              return std::make_unique<EffectiveRestitution>(s, std::move(gg), std::move(gw));
          }},
         {"two-temperature",
-         [](const Scene& s, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
+         [](const ClosureChoice& s, std::unique_ptr<RestitutionLaw> gg, std::unique_ptr<RestitutionLaw> gw)
              -> std::unique_ptr<CoolingModel> {
              return std::make_unique<TwoTemperature>(s, std::move(gg), std::move(gw));
          }},
@@ -434,13 +434,13 @@ const NamedRegistry<FrictionFactory>& friction_models() {
 
 } // namespace
 
-std::unique_ptr<CoolingModel> make_cooling_model(const Scene& scene) {
-    const FrictionFactory& make = friction_models().at(scene.continuum.friction);
-    check_params(scene.grain_grain, "grain_grain");
-    check_params(scene.grain_wall, "grain_wall");
-    auto gg = make_restitution_law(scene.continuum.restitution, scene.grain_grain.e0);
-    auto gw = make_restitution_law(scene.continuum.restitution, scene.grain_wall.e0);
-    return make(scene, std::move(gg), std::move(gw));
+std::unique_ptr<CoolingModel> make_cooling_model(const ClosureChoice& c) {
+    const FrictionFactory& make = friction_models().at(c.friction);
+    check_params(c.grain_grain, "grain_grain");
+    check_params(c.grain_wall, "grain_wall");
+    auto gg = make_restitution_law(c.restitution, c.grain_grain.e0);
+    auto gw = make_restitution_law(c.restitution, c.grain_wall.e0);
+    return make(c, std::move(gg), std::move(gw));
 }
 
 std::vector<std::string> friction_model_names() { return friction_models().names(); }

@@ -31,7 +31,7 @@
 // averages are the pair averages at T/2 (with e(g) read at the wall's own impact speeds).
 #include "continuum/restitution.hpp"
 #include "physics/walton.hpp"
-#include "shock/scene.hpp"
+#include "physics/collision_params.hpp"
 
 #include <functional>
 #include <memory>
@@ -39,6 +39,8 @@
 
 namespace granshock {
 namespace continuum {
+
+struct ClosureChoice; // closures.hpp
 
 // Normal restitution of one collision as a function of its normal relative speed, with the speed
 // where it has a kink (0 = none).
@@ -93,7 +95,8 @@ TwoTemperatureConstants two_temperature_constants(double e, double beta);
 
 // ----------------------------------------------------------------------------------------------
 // Cooling models: what a closure's gamma, pressure restitution, plate loss and (optionally) the
-// rotational exchange read. Built by make_cooling_model() from the scene's restitution and friction.
+// rotational exchange read. Built by make_cooling_model() from the chosen restitution law and friction
+// model and the two kinds of contact (ClosureChoice, closures.hpp).
 
 // Per-collision averages <dE_tr>, <dE_rot> (absolute, not per T) and their partial derivatives.
 struct RotationalRates {
@@ -128,7 +131,7 @@ protected:
 
 // Validates the collision parameters and names (std::invalid_argument with the key and the allowed
 // values) and builds the tables the models need, once.
-std::unique_ptr<CoolingModel> make_cooling_model(const Scene& scene);
+std::unique_ptr<CoolingModel> make_cooling_model(const ClosureChoice& choice);
 
 } // namespace continuum
 } // namespace granshock

@@ -293,7 +293,7 @@ TEST(ContinuumFriction, SampledVectorRuleAgreesWithQuadrature) {
 
 TEST(ContinuumFriction, TablesMatchDirectSolves) {
     for (const char* law : {"temperature", "maxwell", "constant"}) {
-        const auto m = make_cooling_model(scene(law, "two-temperature", moon, CollisionParams{0.8, 0.3, 0.1}));
+        const auto m = make_cooling_model(closure_choice(scene(law, "two-temperature", moon, CollisionParams{0.8, 0.3, 0.1})));
         std::printf("[tables %s] build %.1f ms (effective restitution + two-temperature)\n", law, m->build_ms());
         const auto gg = make_restitution_law(law, 0.9);
         const auto gw = make_restitution_law(law, 0.8);

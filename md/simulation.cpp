@@ -108,9 +108,8 @@ public:
         const EnergyReading e0 = eng_.energy(0.0);
         const Counters k0 = eng_.counters();
         const long long ev0 = k0.events;
-        // The series' snapshot is at phase 0, where the clock stands now (the cycle starts there).
+        // The series' snapshot is at phase 0, the first sampling phase (the cycle starts there).
         PhaseZeroSnapshot snap(0.0, s_.lx * s_.ly);
-        eng_.for_each_at(0.0, [&](int, const typename Engine<F>::State& st) { snap.add(st.r, st.v, st.w); });
         // The envelope's instant is one more stop, in time order among the sampling phases.
         bool envelope_due = env_ && env_->records(c);
         const double te = env_ ? T_ * env_->phase() : 0.0;
@@ -123,8 +122,13 @@ public:
         for (int k = 0; k < P_; ++k) {
             const double ts = T_ * k / P_;
             record_envelope_before(ts);
-            eng_.run_until(ts, budget_ - (eng_.counters().events - ev0));
-            if (averaging)
+            eng_.run_until(ts, budget_ - (eng_.counters().events - ev0)); // (at ts = 0: no event, run_until is strict)
+            if (k == 0) // one pass over the grains for the series' snapshot and, when averaging, the sampler
+                eng_.for_each_at(ts, [&](int, const typename Engine<F>::State& st) {
+                    snap.add(st.r, st.v, st.w);
+                    if (averaging) smp_.add(block, 0, st.r, st.v, st.w);
+                });
+            else if (averaging)
                 eng_.for_each_at(ts, [&](int, const typename Engine<F>::State& st) { smp_.add(block, k, st.r, st.v, st.w); });
         }
         record_envelope_before(T_);

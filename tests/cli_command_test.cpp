@@ -27,12 +27,7 @@ namespace {
 using Result = granshock::testing::CommandResult;
 Result run(const std::string& args) { return granshock::testing::run_granshock(args); }
 
-std::string scratch(const std::string& name) {
-    fs::path dir = granshock::testing::scratch_dir("granshock_cli");
-    fs::create_directories(dir);
-    fs::remove_all(dir / name);
-    return (dir / name).string();
-}
+std::string scratch(const std::string& name) { return granshock::testing::scratch_path("granshock_cli", name); }
 
 Profile small_profile(const std::string& engine, double shift) {
     Scene s = load_scene("shock-frictionless", {{"sampling.phases", "4"}, {"sampling.z_max", "20.0"}});

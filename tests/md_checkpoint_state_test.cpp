@@ -31,12 +31,7 @@ namespace {
 
 using Overrides = std::vector<std::pair<std::string, std::string>>;
 
-std::string scratch(const std::string& name) {
-    const fs::path dir = granshock::testing::scratch_dir("granshock_md_ckpt_state");
-    fs::create_directories(dir);
-    fs::remove(dir / name);
-    return (dir / name).string();
-}
+std::string scratch(const std::string& name) { return granshock::testing::scratch_path("granshock_md_ckpt_state", name); }
 
 // The replica state after cycle 1 (a run checkpointing every cycle, stopped there).
 md::ReplicaState state_after_one_cycle(const Scene& s, const std::string& ckpt) {

@@ -29,12 +29,7 @@ namespace {
 
 using Overrides = std::vector<std::pair<std::string, std::string>>;
 
-std::string scratch(const std::string& name) {
-    const fs::path dir = granshock::testing::scratch_dir("granshock_md_ckpt");
-    fs::create_directories(dir);
-    fs::remove(dir / name);
-    return (dir / name).string();
-}
+std::string scratch(const std::string& name) { return granshock::testing::scratch_path("granshock_md_ckpt", name); }
 
 std::string slurp(const std::string& p) {
     std::ifstream f(p, std::ios::binary);

@@ -136,17 +136,19 @@ std::string get_string_attr(hid_t obj, const char* name, const std::string& wher
     return out;
 }
 
-bool get_dataset(hid_t file, const char* name, std::vector<double>& out, std::vector<hsize_t>& dims, const std::string& where,
-                 int max_rank) {
+bool has_object(hid_t file, const char* name, H5I_type_t kind, const std::string& where, const char* not_kind) {
     if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return false;
-    // A link may dangle or name a group: both are a damaged file, not a failure of ours.
+    // A link may dangle or name an object of another kind: both are a damaged file, not a failure of ours.
     if (H5Oexists_by_name(file, name, H5P_DEFAULT) <= 0)
         throw InputError(fmt::format("{}: /{} is a link to nothing (a damaged or hand-edited file)", where, name));
-    {
-        Handle obj = checked(H5Oopen(file, name, H5P_DEFAULT), H5Oclose, std::string("open ") + name);
-        if (H5Iget_type(obj.get()) != H5I_DATASET)
-            throw InputError(fmt::format("{}: /{} is not a dataset (a group or a named type)", where, name));
-    }
+    Handle obj = checked(H5Oopen(file, name, H5P_DEFAULT), H5Oclose, std::string("open ") + name);
+    if (H5Iget_type(obj.get()) != kind) throw InputError(fmt::format("{}: /{} {}", where, name, not_kind));
+    return true;
+}
+
+bool get_dataset(hid_t file, const char* name, std::vector<double>& out, std::vector<hsize_t>& dims, const std::string& where,
+                 int max_rank) {
+    if (!has_object(file, name, H5I_DATASET, where, "is not a dataset (a group or a named type)")) return false;
     Handle ds = checked(H5Dopen2(file, name, H5P_DEFAULT), H5Dclose, std::string("open ") + name);
     Handle space = checked(H5Dget_space(ds.get()), H5Sclose, "space");
     const int rank = H5Sget_simple_extent_ndims(space.get());
@@ -199,14 +201,7 @@ Handle open_for_reading(const std::string& path, const char* kind) {
 
 void read_stats(hid_t file, const std::string& path, std::map<std::string, double>& values,
                 std::map<std::string, std::string>& text) {
-    if (H5Lexists(file, "stats", H5P_DEFAULT) > 0) {
-        if (H5Oexists_by_name(file, "stats", H5P_DEFAULT) <= 0)
-            throw InputError(fmt::format("{}: /stats is a link to nothing (a damaged or hand-edited file)", path));
-        {
-            Handle obj = checked(H5Oopen(file, "stats", H5P_DEFAULT), H5Oclose, "open /stats");
-            if (H5Iget_type(obj.get()) != H5I_GROUP)
-                throw InputError(fmt::format("{}: /stats is not a group (the run's scalars are attributes of a group)", path));
-        }
+    if (has_object(file, "stats", H5I_GROUP, path, "is not a group (the run's scalars are attributes of a group)")) {
         Handle g = checked(H5Gopen2(file, "stats", H5P_DEFAULT), H5Gclose, "open /stats");
         std::vector<std::string> names;
         H5Aiterate2(g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr, collect_attr, &names);

@@ -52,6 +52,10 @@ void write_file_atomically(const std::string& path, bool force, const std::funct
 // Opens `path` read-only; InputError unless it is a regular HDF5 file.
 Handle open_for_reading(const std::string& path, const char* kind);
 void require_single_value(hid_t attr, const std::string& name, const std::string& where);
+// Whether the file has an object /name, which must then be of `kind` (H5I_DATASET or H5I_GROUP): a link
+// to nothing, or an object of another kind, is a damaged file, InputError "/name <not_kind>" (e.g. "is not
+// a group").
+bool has_object(hid_t file, const char* name, H5I_type_t kind, const std::string& where, const char* not_kind);
 std::string get_string_attr(hid_t obj, const char* name, const std::string& where, const char* kind = "profile");
 // Reads a dataset of doubles if present (false if absent), of rank 1 to max_rank, into out and its dims.
 bool get_dataset(hid_t file, const char* name, std::vector<double>& out, std::vector<hsize_t>& dims, const std::string& where,

@@ -212,13 +212,7 @@ void validate_bounds(hid_t file, const std::vector<double>& centres, const std::
 
 // The group /series, when present: every dataset [replica, cycle] over the /series/cycle scale, values finite.
 void read_series(hid_t file, Profile& p, const std::string& path) {
-    if (H5Lexists(file, "series", H5P_DEFAULT) <= 0) return;
-    if (H5Oexists_by_name(file, "series", H5P_DEFAULT) <= 0)
-        throw InputError(fmt::format("{}: /series is a link to nothing (a damaged or hand-edited file)", path));
-    {
-        Handle obj = checked(H5Oopen(file, "series", H5P_DEFAULT), H5Oclose, "open /series");
-        if (H5Iget_type(obj.get()) != H5I_GROUP) throw InputError(fmt::format("{}: /series is not a group", path));
-    }
+    if (!has_object(file, "series", H5I_GROUP, path, "is not a group")) return;
     Handle g = checked(H5Gopen2(file, "series", H5P_DEFAULT), H5Gclose, "open /series");
     std::vector<double> cycle;
     std::vector<hsize_t> dims;
